@@ -1,0 +1,11 @@
+# The simulator library. No I/O here except the HDF5 module (h5md.c, checkpoint.c).
+file(GLOB RHEOD_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
+add_library(rheod_core STATIC ${RHEOD_CORE_SOURCES})
+target_include_directories(rheod_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rheod_core PUBLIC GSL::gsl GSL::gslcblas ${HDF5_C_LIBRARIES} m)
+target_include_directories(rheod_core PUBLIC ${HDF5_C_INCLUDE_DIRS})
+if(OpenMP_C_FOUND)
+  target_link_libraries(rheod_core PUBLIC OpenMP::OpenMP_C)
+  target_compile_definitions(rheod_core PUBLIC RHEOD_HAVE_OPENMP=1)
+endif()
+rheod_warnings(rheod_core)

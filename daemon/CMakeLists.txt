@@ -1,0 +1,6 @@
+file(GLOB RHEOD_DAEMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
+if(RHEOD_DAEMON_SOURCES)
+  add_executable(rheod ${RHEOD_DAEMON_SOURCES})
+  target_link_libraries(rheod PRIVATE rheod_core rheod_protocol PkgConfig::UV Threads::Threads)
+  rheod_warnings(rheod)
+endif()

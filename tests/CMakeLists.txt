@@ -1,0 +1,17 @@
+# Every tests/test_*.c is one test program (one ctest test, run in its own process);
+# every tests/test_*.sh is a shell test that gets the build's bin/ directory as $1.
+file(GLOB RHEOD_C_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
+foreach(src ${RHEOD_C_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE rheod_core rheod_protocol)
+  rheod_warnings(${name})
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600)
+endforeach()
+file(GLOB RHEOD_SH_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.sh)
+foreach(src ${RHEOD_SH_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_test(NAME ${name} COMMAND bash ${src} ${PROJECT_BINARY_DIR}/bin)
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600)
+endforeach()
