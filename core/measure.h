@@ -1,0 +1,48 @@
+/* Statistics of a running sample since the last reset: what `get-stress`, `get-energy`,
+ * `get-hist` and `get-corr` report.  The daemon calls rh_meas_update() after every step;
+ * what nobody asked for is not computed (the velocity correlation only while enabled). */
+#ifndef RH_MEASURE_H
+#define RH_MEASURE_H
+
+#include <stddef.h>
+
+#include "sim.h"
+
+typedef struct rh_meas rh_meas;
+
+/* A mean with its block-averaging error. */
+typedef struct rh_estimate {
+    double mean, err;
+    long block;   /* block size in samples the error was taken at */
+    int reliable; /* 0 when the series is too short for the error to plateau */
+} rh_estimate;
+
+typedef struct rh_stress_report {
+    rh_estimate sxy, p, n1, rate, mu_eff;
+    double eta, eta_err;      /* sigma / <gdot> (NaN at zero rate) */
+    long samples;             /* steps averaged */
+    double strain;            /* strain window covered */
+    double strain_start;      /* strain at the reset */
+    int steady;               /* the block means show no significant drift */
+    double drift, drift_err;  /* slope of sxy per unit strain over the window */
+} rh_stress_report;
+
+typedef struct rh_energy_report {
+    double ekin, erot, eel, etot;                   /* instantaneous */
+    rh_estimate power, diss_drag, diss_dashpot, diss_fric; /* rates */
+    rh_estimate z, frac_slide, dv2;
+    double eta_diss;  /* viscosity from the drag dissipation alone: Gamma/(L^2 gdot^2) */
+    double budget;    /* (E_now - E_reset) - integral(power - dissipation) dt */
+    long samples;
+} rh_energy_report;
+
+int rh_meas_new(rh_meas **out, size_t series_cap);
+void rh_meas_free(rh_meas *m);
+/* Forget everything (reset-stats, or a change of the driving). */
+void rh_meas_reset(rh_meas *m, const rh_sim *s);
+/* Account the step the sample just made. */
+void rh_meas_update(rh_meas *m, const rh_sim *s);
+void rh_meas_stress(const rh_meas *m, const rh_sim *s, rh_stress_report *out);
+void rh_meas_energy(const rh_meas *m, const rh_sim *s, rh_energy_report *out);
+
+#endif

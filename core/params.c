@@ -1,0 +1,183 @@
+#include "params.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "error.h"
+
+void rh_params_default(rh_params *p)
+{
+    memset(p, 0, sizeof *p);
+    p->n = 2500;
+    p->phi = 0.79;
+    p->r_small = 0.5;
+    p->r_large = 0.7;
+    p->frac_large = 0.5;
+    p->density = 1.0;
+    p->kn = 1.0;
+    p->gn = 0.1;
+    p->kt = 2.0 / 7.0;
+    p->gt = 0.0;
+    p->mu = 1.0;
+    p->zeta = 0.1;
+    p->dt = 0.01;
+    p->skin = 0.3;
+    p->inertia = 0.5;
+    p->seed = 1;
+    p->mass_model = RH_MASS_DISC;
+    p->dashpot = RH_DASHPOT_PLAIN;
+    p->arm = RH_ARM_CONTACT;
+    p->coulomb = RH_COULOMB_TOTAL;
+    p->veval = RH_VEVAL_PREDICT;
+}
+
+static const char *const mass_names[] = {"disc", "sphere", NULL};
+static const char *const dashpot_names[] = {"plain", "reduced", NULL};
+static const char *const arm_names[] = {"contact", "radius", NULL};
+static const char *const coulomb_names[] = {"total", "elastic", NULL};
+static const char *const veval_names[] = {"predict", "half", NULL};
+
+#define OFF(f) offsetof(rh_params, f)
+/* The upper limits are what the code handles sanely, not what is physically sensible:
+ * the hard-case tests run outside the paper's range on purpose. */
+static const rh_param_desc table[] = {
+    {"n", 'l', OFF(n), 1, 2e7, NULL, RH_PARAM_PREPARE, "1", "number of disks"},
+    {"phi", 'd', OFF(phi), 1e-4, 0.95, NULL, RH_PARAM_LIVE, "1", "area fraction"},
+    {"r_small", 'd', OFF(r_small), 0.05, 5, NULL, RH_PARAM_PREPARE, "d", "small radius"},
+    {"r_large", 'd', OFF(r_large), 0.05, 5, NULL, RH_PARAM_PREPARE, "d", "large radius"},
+    {"frac_large", 'd', OFF(frac_large), 0, 1, NULL, RH_PARAM_PREPARE, "1",
+     "fraction of large disks"},
+    {"density", 'd', OFF(density), 1e-3, 1e3, NULL, RH_PARAM_PREPARE, "rho", "mass density"},
+    {"kn", 'd', OFF(kn), 1e-6, 1e6, NULL, RH_PARAM_LIVE, "k_n", "normal stiffness"},
+    {"gn", 'd', OFF(gn), 0, 1e3, NULL, RH_PARAM_LIVE, "", "normal dashpot gamma_n"},
+    {"kt", 'd', OFF(kt), 0, 1e6, NULL, RH_PARAM_LIVE, "k_n", "tangential stiffness"},
+    {"gt", 'd', OFF(gt), 0, 1e3, NULL, RH_PARAM_LIVE, "", "tangential dashpot"},
+    {"mu", 'd', OFF(mu), 0, 1e3, NULL, RH_PARAM_LIVE, "1", "Coulomb friction coefficient"},
+    {"zeta", 'd', OFF(zeta), 0, 1e3, NULL, RH_PARAM_LIVE, "", "drag coefficient"},
+    {"dt", 'd', OFF(dt), 1e-6, 1, NULL, RH_PARAM_LIVE, "time", "time step"},
+    {"skin", 'd', OFF(skin), 0.01, 2, NULL, RH_PARAM_LIVE, "d", "Verlet-list skin"},
+    {"inertia", 'd', OFF(inertia), 0.01, 1, NULL, RH_PARAM_PREPARE, "m R^2",
+     "moment of inertia factor (0.5 disc, 0.4 sphere)"},
+    {"seed", 'l', OFF(seed), 0, 4294967295.0, NULL, RH_PARAM_PREPARE, "1",
+     "seed of the preparation"},
+    {"mass", 'e', OFF(mass_model), 0, 1, mass_names, RH_PARAM_PREPARE, "",
+     "disc: m = pi R^2 rho; sphere: m = 4/3 pi R^3 rho (LAMMPS `set density`)"},
+    {"dashpot", 'e', OFF(dashpot), 0, 1, dashpot_names, RH_PARAM_LIVE, "",
+     "plain: -gamma_n v_n (paper, LAMMPS granular); reduced: times m_eff (gran/hooke/history)"},
+    {"arm", 'e', OFF(arm), 0, 1, arm_names, RH_PARAM_LIVE, "",
+     "torque arm: contact point R_i - delta/2 (granular) or R_i (gran/hooke/history)"},
+    {"coulomb", 'e', OFF(coulomb), 0, 1, coulomb_names, RH_PARAM_LIVE, "",
+     "Coulomb cap against the total (damped) normal force or its elastic part"},
+    {"veval", 'e', OFF(veval), 0, 1, veval_names, RH_PARAM_LIVE, "",
+     "velocity seen by velocity-dependent forces: predict (2nd order) or half (LAMMPS)"},
+    {NULL, 0, 0, 0, 0, NULL, 0, NULL, NULL},
+};
+#undef OFF
+
+const rh_param_desc *rh_params_table(void)
+{
+    return table;
+}
+
+const rh_param_desc *rh_params_find(const char *name)
+{
+    for (const rh_param_desc *d = table; d->name; d++)
+        if (strcmp(d->name, name) == 0) return d;
+    return NULL;
+}
+
+/* Strict: the whole string must be a finite number ("0.79x" is an error, not 0.79). */
+static int parse_double(const char *s, double *out)
+{
+    char *end;
+    if (!*s || *s == ' ') return RH_EINVAL;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (*end || errno == ERANGE || !isfinite(v)) return RH_EINVAL;
+    for (const char *c = s; *c; c++)
+        if (*c == 'x' || *c == 'X' || *c == 'n' || *c == 'N' || *c == 'p' || *c == 'P')
+            return RH_EINVAL; /* hex floats, nan, inf */
+    *out = v;
+    return 0;
+}
+
+int rh_params_set(rh_params *p, const char *key, const char *value, char *why, size_t whylen)
+{
+    const rh_param_desc *d = rh_params_find(key);
+    if (!d) {
+        snprintf(why, whylen, "unknown parameter '%.64s'", key);
+        return RH_EINVAL;
+    }
+    char *base = (char *)p + d->offset;
+    if (d->type == 'e') {
+        for (int i = 0; d->names[i]; i++) {
+            if (strcmp(d->names[i], value) == 0) {
+                *(int *)base = i;
+                return 0;
+            }
+        }
+        char list[128] = "";
+        for (int i = 0; d->names[i]; i++) {
+            strncat(list, i ? "|" : "", sizeof list - strlen(list) - 1);
+            strncat(list, d->names[i], sizeof list - strlen(list) - 1);
+        }
+        snprintf(why, whylen, "%s must be one of %s", d->name, list);
+        return RH_EINVAL;
+    }
+    double v;
+    if (parse_double(value, &v) < 0) {
+        snprintf(why, whylen, "%s: '%.64s' is not a number", d->name, value);
+        return RH_EINVAL;
+    }
+    if (d->type == 'l' && v != floor(v)) {
+        snprintf(why, whylen, "%s must be an integer", d->name);
+        return RH_EINVAL;
+    }
+    if (!(v >= d->min && v <= d->max)) {
+        snprintf(why, whylen, "%s=%.17g outside [%.17g, %.17g]", d->name, v, d->min, d->max);
+        return RH_ERANGE;
+    }
+    if (d->type == 'l')
+        *(long *)base = (long)v;
+    else
+        *(double *)base = v;
+    return 0;
+}
+
+void rh_params_get(const rh_params *p, const rh_param_desc *d, char *buf, size_t len)
+{
+    const char *base = (const char *)p + d->offset;
+    switch (d->type) {
+    case 'e':
+        snprintf(buf, len, "%s", d->names[*(const int *)base]);
+        break;
+    case 'l':
+        snprintf(buf, len, "%ld", *(const long *)base);
+        break;
+    default:
+        snprintf(buf, len, "%.17g", *(const double *)base);
+    }
+}
+
+int rh_params_check(const rh_params *p, char *why, size_t whylen)
+{
+    for (const rh_param_desc *d = table; d->name; d++) {
+        const char *base = (const char *)p + d->offset;
+        double v = d->type == 'd' ? *(const double *)base
+                   : d->type == 'l' ? (double)*(const long *)base
+                                    : (double)*(const int *)base;
+        if (!(v >= d->min && v <= d->max)) {
+            snprintf(why, whylen, "%s=%.17g outside [%.17g, %.17g]", d->name, v, d->min, d->max);
+            return RH_ERANGE;
+        }
+    }
+    if (p->r_small > p->r_large) {
+        snprintf(why, whylen, "r_small (%g) must not exceed r_large (%g)", p->r_small,
+                 p->r_large);
+        return RH_ERANGE;
+    }
+    return 0;
+}

@@ -1,0 +1,73 @@
+/* Model parameters of rheod, their defaults (the paper's), valid ranges and units.
+ *
+ * Units (the paper's): length d, the diameter of a small disk (R_s = 0.5 d, R_l = 0.7 d);
+ * mass rho d^2 with the 2D mass density rho = 1; stiffness k_n = 1, so force k_n d and
+ * time sqrt(rho d^2 / k_n).  Stresses are forces per length (2D).  docs/model.md holds the
+ * equations. */
+#ifndef RH_PARAMS_H
+#define RH_PARAMS_H
+
+#include <stddef.h>
+
+/* Conventions the paper leaves open.  The defaults give the paper's literal model; each
+ * alternative reproduces one of LAMMPS's conventions so both codes run identical physics. */
+enum rh_mass_model { RH_MASS_DISC = 0, RH_MASS_SPHERE = 1 };      /* pi R^2 rho | 4/3 pi R^3 rho */
+enum rh_dashpot { RH_DASHPOT_PLAIN = 0, RH_DASHPOT_REDUCED = 1 }; /* gamma_n | gamma_n m_eff */
+enum rh_arm { RH_ARM_CONTACT = 0, RH_ARM_RADIUS = 1 };            /* R_i - delta/2 | R_i */
+enum rh_coulomb { RH_COULOMB_TOTAL = 0, RH_COULOMB_ELASTIC = 1 }; /* |F_n| incl. dashpot | k_n delta */
+enum rh_veval { RH_VEVAL_PREDICT = 0, RH_VEVAL_HALF = 1 };        /* see integrate.c */
+
+typedef struct rh_params {
+    long n;          /* number of disks */
+    double phi;      /* area fraction sum(pi R_i^2) / L^2 */
+    double r_small;  /* radius of the small disks */
+    double r_large;  /* radius of the large disks */
+    double frac_large; /* fraction of large disks (0.5: 50:50) */
+    double density;  /* 2D mass density rho */
+    double kn;       /* normal spring constant */
+    double gn;       /* normal dashpot gamma_n */
+    double kt;       /* tangential spring constant */
+    double gt;       /* tangential dashpot (0 in the paper) */
+    double mu;       /* Coulomb friction coefficient; 0 switches the tangential force off */
+    double zeta;     /* drag coefficient towards the affine flow */
+    double dt;       /* time step */
+    double skin;     /* Verlet-list skin */
+    double inertia;  /* moment of inertia I = inertia * m R^2 */
+    long seed;       /* seed of the preparation */
+    int mass_model;  /* enum rh_mass_model */
+    int dashpot;     /* enum rh_dashpot */
+    int arm;         /* enum rh_arm */
+    int coulomb;     /* enum rh_coulomb */
+    int veval;       /* enum rh_veval */
+} rh_params;
+
+/* Which parts of the state a parameter change invalidates. */
+enum {
+    RH_PARAM_LIVE = 0,    /* takes effect at the next step */
+    RH_PARAM_PREPARE = 1, /* changes the particles: needs a new `prepare` */
+};
+
+typedef struct rh_param_desc {
+    const char *name;
+    int type; /* 'd' double, 'l' long, 'e' enum (int) */
+    size_t offset;
+    double min, max;     /* inclusive valid range (for enums: 0..count-1) */
+    const char *const *names; /* enum value names, NULL-terminated */
+    int scope;           /* RH_PARAM_LIVE or RH_PARAM_PREPARE */
+    const char *unit;
+    const char *help;
+} rh_param_desc;
+
+void rh_params_default(rh_params *p);
+/* The parameter table, terminated by an entry with name == NULL. */
+const rh_param_desc *rh_params_table(void);
+const rh_param_desc *rh_params_find(const char *name);
+/* Parse and set one parameter from text.  Returns 0, RH_EINVAL (unknown key, bad number),
+ * or RH_ERANGE; `why` gets a message naming the valid range. */
+int rh_params_set(rh_params *p, const char *key, const char *value, char *why, size_t whylen);
+/* Format one parameter's value (full precision) into buf. */
+void rh_params_get(const rh_params *p, const rh_param_desc *d, char *buf, size_t len);
+/* Cross-parameter checks (r_small <= r_large, skin positive, ...). */
+int rh_params_check(const rh_params *p, char *why, size_t whylen);
+
+#endif

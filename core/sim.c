@@ -1,0 +1,305 @@
+/* The sample's life cycle and the driving programme. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifdef RHEOD_HAVE_OPENMP
+#include <omp.h>
+#endif
+
+#include "error.h"
+#include "state.h"
+
+static void free_arrays(rh_sim *s)
+{
+    double **d[] = {&s->x,   &s->y,    &s->vx,   &s->vy,  &s->w,   &s->fx,  &s->fy,
+                    &s->tq,  &s->ax,   &s->ay,   &s->rad, &s->mass, &s->minv, &s->iinv,
+                    &s->vex, &s->vey,  &s->wex,  &s->tmp, &s->tfx};
+    for (size_t i = 0; i < sizeof d / sizeof *d; i++) {
+        free(*d[i]);
+        *d[i] = NULL;
+    }
+    free(s->tag);
+    free(s->perm);
+    s->tag = s->perm = NULL;
+    rh_nlist_free(&s->nl);
+}
+
+static int alloc_arrays(rh_sim *s)
+{
+    size_t n = (size_t)s->n;
+    double **d[] = {&s->x,   &s->y,   &s->vx,  &s->vy,   &s->w,    &s->fx,   &s->fy,
+                    &s->tq,  &s->ax,  &s->ay,  &s->rad,  &s->mass, &s->minv, &s->iinv,
+                    &s->vex, &s->vey, &s->wex, &s->tmp};
+    for (size_t i = 0; i < sizeof d / sizeof *d; i++)
+        if (!(*d[i] = calloc(n, sizeof(double)))) return RH_ENOMEM;
+    s->tag = calloc(n, sizeof *s->tag);
+    s->perm = calloc(n, sizeof *s->perm);
+    if (!s->tag || !s->perm) return RH_ENOMEM;
+    if (rh_nlist_alloc(s) < 0) return RH_ENOMEM;
+    return rh_nlist_history_enable(s, s->p.mu > 0);
+}
+
+int rh_sim_new(rh_sim **out, const rh_params *p, char *why, size_t whylen)
+{
+    int rc = rh_params_check(p, why, whylen);
+    if (rc < 0) return rc;
+    rh_sim *s = calloc(1, sizeof *s);
+    if (!s) return RH_ENOMEM;
+    s->p = *p;
+    s->n = p->n;
+    s->nthreads = 1;
+    if ((rc = alloc_arrays(s)) < 0) {
+        free_arrays(s);
+        free(s);
+        snprintf(why, whylen, "cannot allocate a sample of %ld disks", p->n);
+        return rc;
+    }
+    /* the kernels read velocities through vex/vey/wex: the predicted arrays (owned by
+     * pv[]), or the velocities themselves in LAMMPS's half-step mode */
+    s->pv[0] = s->vex, s->pv[1] = s->vey, s->pv[2] = s->wex;
+    if (p->veval == RH_VEVAL_HALF) s->vex = s->vx, s->vey = s->vy, s->wex = s->w;
+    *out = s;
+    return 0;
+}
+
+void rh_sim_free(rh_sim *s)
+{
+    if (!s) return;
+    if (s->vex == s->vx) s->vex = s->pv[0], s->vey = s->pv[1], s->wex = s->pv[2];
+    free_arrays(s);
+    free(s);
+}
+
+int rh_sim_prepared(const rh_sim *s)
+{
+    return s->prepared;
+}
+
+const char *rh_sim_trouble(const rh_sim *s)
+{
+    return s->trouble;
+}
+
+int rh_sim_step(rh_sim *s)
+{
+    if (!s->prepared) return RH_ESTATE;
+    return rh_integrate_step(s);
+}
+
+int rh_sim_set_rate(rh_sim *s, double gdot, char *why, size_t whylen)
+{
+    if (!isfinite(gdot) || fabs(gdot) > 10.0) {
+        snprintf(why, whylen, "shear rate %.17g outside [-10, 10]", gdot);
+        return RH_ERANGE;
+    }
+    /* the particles keep their velocities relative to the flow */
+    if (s->prepared)
+        for (long i = 0; i < s->n; i++) s->vx[i] += (gdot - s->gdot) * s->y[i];
+    s->gdot = gdot;
+    return 0;
+}
+
+int rh_sim_set_param(rh_sim *s, const char *key, const char *value, char *why, size_t whylen)
+{
+    if (strcmp(key, "phi") == 0) {
+        double v;
+        rh_params tmp = s->p;
+        int rc = rh_params_set(&tmp, key, value, why, whylen);
+        if (rc < 0) return rc;
+        v = tmp.phi;
+        return rh_sim_set_phi(s, v, why, whylen);
+    }
+    rh_params np = s->p;
+    int rc = rh_params_set(&np, key, value, why, whylen);
+    if (rc < 0) return rc;
+    if ((rc = rh_params_check(&np, why, whylen)) < 0) return rc;
+    const rh_param_desc *d = rh_params_find(key);
+    if (d->scope == RH_PARAM_PREPARE) {
+        if (np.n != s->n) {
+            rh_sim *fresh;
+            if ((rc = rh_sim_new(&fresh, &np, why, whylen)) < 0) return rc;
+            fresh->gdot = s->gdot;
+            fresh->nthreads = s->nthreads;
+            /* swap the contents so the caller's handle stays valid */
+            rh_sim t = *s;
+            *s = *fresh;
+            *fresh = t;
+            rh_sim_free(fresh);
+            return 0;
+        }
+        s->prepared = 0;
+    }
+    int had_history = s->p.mu > 0;
+    int was_half = s->p.veval == RH_VEVAL_HALF;
+    s->p = np;
+    if ((np.mu > 0) != had_history && (rc = rh_nlist_history_enable(s, np.mu > 0)) < 0)
+        return rc;
+    if ((np.veval == RH_VEVAL_HALF) != was_half) {
+        if (np.veval == RH_VEVAL_HALF) {
+            s->vex = s->vx, s->vey = s->vy, s->wex = s->w;
+        } else {
+            s->vex = s->pv[0], s->vey = s->pv[1], s->wex = s->pv[2];
+            memcpy(s->vex, s->vx, (size_t)s->n * sizeof(double));
+            memcpy(s->vey, s->vy, (size_t)s->n * sizeof(double));
+            memcpy(s->wex, s->w, (size_t)s->n * sizeof(double));
+        }
+    }
+    if (strcmp(key, "skin") == 0) s->nl.nbuild = 0; /* force a rebuild with the new cutoff */
+    return 0;
+}
+
+const rh_params *rh_sim_params(const rh_sim *s)
+{
+    return &s->p;
+}
+
+const rh_obs *rh_sim_obs(const rh_sim *s)
+{
+    return &s->obs;
+}
+
+void rh_sim_view(const rh_sim *s, rh_view *v)
+{
+    v->n = s->n;
+    v->L = s->L;
+    v->offset = s->offset;
+    v->gdot = s->gdot;
+    v->x = s->x, v->y = s->y, v->vx = s->vx, v->vy = s->vy, v->w = s->w, v->rad = s->rad;
+    v->tag = s->tag;
+}
+
+size_t rh_sim_bytes(const rh_sim *s)
+{
+    size_t b = sizeof *s + (size_t)s->n * (18 * sizeof(double) + 2 * sizeof(long));
+    b += (size_t)s->nl.cap * (sizeof(int32_t) + (s->nl.hx ? 2 * sizeof(double) : 0));
+    b += ((size_t)s->n + 1) * 2 * sizeof(long);
+    b += (size_t)s->nl.carry_cap * (sizeof(long) + 2 * sizeof(double));
+    b += ((size_t)s->nl.ncx * s->nl.ncy + 1) * sizeof(long);
+    return b;
+}
+
+long rh_sim_rebuilds(const rh_sim *s)
+{
+    return s->nl.nbuild;
+}
+
+int rh_sim_set_threads(rh_sim *s, int nthreads)
+{
+#ifdef RHEOD_HAVE_OPENMP
+    if (nthreads < 1) nthreads = 1;
+    if (nthreads > omp_get_num_procs()) nthreads = omp_get_num_procs();
+    s->nthreads = nthreads;
+#else
+    (void)nthreads;
+    s->nthreads = 1;
+#endif
+    return s->nthreads;
+}
+
+void rh_sim_force_rebuild_every_step(rh_sim *s, int on)
+{
+    s->rebuild_every = on;
+}
+
+/* ---- the driving programme ---- */
+
+static double prog_progress(const rh_sim *s)
+{
+    const rh_prog *g = &s->prog;
+    double done;
+    switch (g->until) {
+    case RH_UNTIL_STEPS:
+        done = (double)(s->step - g->start_step);
+        break;
+    case RH_UNTIL_STRAIN:
+        done = fabs(s->strain - g->start_strain);
+        break;
+    case RH_UNTIL_TIME:
+        done = s->time - g->start_time;
+        break;
+    default:
+        return 0.0;
+    }
+    return g->amount > 0 ? done / g->amount : 1.0;
+}
+
+double rh_sim_prog_done(const rh_sim *s)
+{
+    if (s->prog.kind == RH_PROG_IDLE) return 1.0;
+    double f = prog_progress(s);
+    return f > 1.0 ? 1.0 : f;
+}
+
+const rh_prog *rh_sim_prog(const rh_sim *s)
+{
+    return &s->prog;
+}
+
+int rh_sim_prog_start(rh_sim *s, const rh_prog *prog, char *why, size_t whylen)
+{
+    if (!s->prepared) {
+        snprintf(why, whylen, "no sample: run `prepare` first");
+        return RH_ESTATE;
+    }
+    if (prog->until < RH_UNTIL_STEPS || prog->until > RH_UNTIL_EVER ||
+        (prog->until != RH_UNTIL_EVER && !(prog->amount > 0 && isfinite(prog->amount)))) {
+        snprintf(why, whylen, "the programme's length must be positive");
+        return RH_ERANGE;
+    }
+    if (prog->kind == RH_PROG_RAMP) {
+        if (!isfinite(prog->from) || !isfinite(prog->to) || fabs(prog->from) > 10 ||
+            fabs(prog->to) > 10) {
+            snprintf(why, whylen, "ramp rates must lie in [-10, 10]");
+            return RH_ERANGE;
+        }
+        if (prog->logramp && !(prog->from > 0 && prog->to > 0)) {
+            snprintf(why, whylen, "a log ramp needs positive rates");
+            return RH_ERANGE;
+        }
+        if (prog->until == RH_UNTIL_EVER) {
+            snprintf(why, whylen, "a ramp needs a length (strain=, time= or steps=)");
+            return RH_EINVAL;
+        }
+    }
+    rh_prog g = *prog;
+    g.start_step = s->step;
+    g.start_strain = s->strain;
+    g.start_time = s->time;
+    s->prog = g;
+    return 0;
+}
+
+void rh_sim_prog_stop(rh_sim *s)
+{
+    memset(&s->prog, 0, sizeof s->prog);
+}
+
+int rh_sim_prog_step(rh_sim *s)
+{
+    rh_prog *g = &s->prog;
+    if (g->kind == RH_PROG_RAMP) {
+        double f = prog_progress(s);
+        if (f > 1.0) f = 1.0;
+        double rate = g->logramp ? g->from * pow(g->to / g->from, f)
+                                 : g->from + (g->to - g->from) * f;
+        char why[64];
+        rh_sim_set_rate(s, rate, why, sizeof why);
+    }
+    int rc = rh_sim_step(s);
+    if (rc < 0) return rc;
+    if (g->kind != RH_PROG_IDLE && g->until != RH_UNTIL_EVER) {
+        /* steps are counted exactly; strain and time end on the first step reaching them */
+        double f = prog_progress(s);
+        if (f >= 1.0 - 1e-12) {
+            if (g->kind == RH_PROG_RAMP) {
+                char why[64];
+                rh_sim_set_rate(s, g->to, why, sizeof why);
+            }
+            rh_sim_prog_stop(s);
+            return 1;
+        }
+    }
+    return 0;
+}

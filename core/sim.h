@@ -1,0 +1,119 @@
+/* rheod's simulator as the rest of the program sees it: one opaque sample.
+ *
+ * A sample is created empty from parameters, prepared (a configuration at the target
+ * area fraction from the seed), then advanced one step at a time.  Between any two steps
+ * a caller may change the driving (shear rate, a programme, the area fraction, the live
+ * parameters) without restarting.  Every call returns 0 or a negative RH_E* code.
+ *
+ * Sign conventions (written once here and in docs/model.md): the flow is v_x = gdot * y,
+ * y in [0, L) measured from the bottom of the box; the image of the box above is shifted by
+ * +offset in x and moves with +gdot*L.  The pressure tensor is P_ab = (sum_i m_i u_ia u_ib
+ * + sum_pairs r_ij,a F_ij,b) / L^2 with u the velocity relative to the affine flow, r_ij =
+ * r_i - r_j and F_ij the force on i from j (LAMMPS's convention, not symmetrised).  The
+ * shear stress is sigma_xy = -P_xy (positive when the sample resists positive shear), the
+ * pressure p = (P_xx + P_yy)/2, and N1 = sigma_xx - sigma_yy = -(P_xx - P_yy). */
+#ifndef RH_SIM_H
+#define RH_SIM_H
+
+#include "params.h"
+
+typedef struct rh_sim rh_sim;
+
+/* Cheap per-step observables of the last completed step. */
+typedef struct rh_obs {
+    long step;
+    double time, strain, gdot, offset;
+    double pxx, pyy, pxy, pyx; /* pressure tensor, see above */
+    double sxy, p, n1;         /* shear stress, pressure, first normal stress difference */
+    double ekin;               /* translational kinetic energy relative to the affine flow */
+    double erot;               /* rotational kinetic energy */
+    double eel;                /* elastic energy: normal springs + tangential springs */
+    double etot;               /* ekin + erot + eel */
+    double power;              /* work rate of the driving: -gdot (K_xy + W_yx), see docs */
+    double diss_drag;          /* zeta sum u^2 */
+    double diss_dashpot;       /* normal (and tangential) dashpot dissipation rate */
+    double diss_fric;          /* Coulomb slip: spring energy removed by the cap, per time */
+    long ncontact, nslide;     /* contacts, and of those the sliding ones */
+    double z;                  /* coordination number 2 ncontact / N */
+    double frac_slide;         /* nslide / ncontact (0 without contacts) */
+    double dv2;                /* <|u|^2>: mean squared velocity relative to the flow */
+    double max_overlap;        /* largest overlap / smaller radius of its pair */
+} rh_obs;
+
+/* Read-only view of the particles (lab-frame velocities), valid until the next call that
+ * changes the sample.  Particles are re-sorted at neighbour-list rebuilds: use tag for
+ * identity. */
+typedef struct rh_view {
+    long n;
+    double L, offset, gdot;
+    const double *x, *y, *vx, *vy, *w, *rad;
+    const long *tag;
+} rh_view;
+
+enum rh_until { RH_UNTIL_STEPS = 0, RH_UNTIL_STRAIN = 1, RH_UNTIL_TIME = 2, RH_UNTIL_EVER = 3 };
+enum rh_prog_kind { RH_PROG_IDLE = 0, RH_PROG_RUN = 1, RH_PROG_RAMP = 2 };
+
+/* The driving programme in progress (part of the checkpointed state). */
+typedef struct rh_prog {
+    int kind;         /* enum rh_prog_kind */
+    int until;        /* enum rh_until */
+    double amount;    /* steps, strain or time the programme lasts */
+    long start_step;  /* where it began */
+    double start_strain, start_time;
+    double from, to;  /* ramp end points (shear rates) */
+    int logramp;      /* 1: geometric interpolation in the rate */
+} rh_prog;
+
+int rh_sim_new(rh_sim **out, const rh_params *p, char *why, size_t whylen);
+void rh_sim_free(rh_sim *s);
+
+/* Random configuration at p->phi from p->seed, relaxed (FIRE, frictionless springs) until
+ * no overlap exceeds a small tolerance or the sample is jammed; velocities follow the
+ * affine flow, time/strain/step restart at zero.  RH_ERANGE when the box is too small for
+ * the minimum-image convention (tiny N at high phi). */
+int rh_sim_prepare(rh_sim *s, char *why, size_t whylen);
+int rh_sim_prepared(const rh_sim *s);
+/* Take a configuration from outside (a LAMMPS data file, a test): n must equal the
+ * sample's N; positions are wrapped into [0, L); masses and inertia follow the parameters;
+ * velocities may be NULL (affine flow), w NULL (zero).  Time, strain, step and the image
+ * offset restart at zero; springs start at zero.  The sample becomes prepared. */
+int rh_sim_set_configuration(rh_sim *s, double L, const double *x, const double *y,
+                             const double *rad, const double *vx, const double *vy,
+                             const double *w, char *why, size_t whylen);
+
+/* One time step at the current rate.  RH_EUNSTABLE when the step produced NaN, an overlap
+ * beyond the smaller radius, or a displacement beyond the skin: the state after the step is
+ * kept as it is for inspection and rh_sim_trouble() says what happened. */
+int rh_sim_step(rh_sim *s);
+const char *rh_sim_trouble(const rh_sim *s);
+
+/* One step of the programme: sets the rate the programme prescribes, steps, and returns 1
+ * when the programme finished with this step, 0 while it goes on (or there is none). */
+int rh_sim_prog_step(rh_sim *s);
+int rh_sim_prog_start(rh_sim *s, const rh_prog *prog, char *why, size_t whylen);
+void rh_sim_prog_stop(rh_sim *s);
+const rh_prog *rh_sim_prog(const rh_sim *s);
+double rh_sim_prog_done(const rh_sim *s); /* fraction of the programme done, 0..1 */
+
+int rh_sim_set_rate(rh_sim *s, double gdot, char *why, size_t whylen);
+/* Affine rescale of the live sample to a new area fraction, then relaxation of the overlaps
+ * the compression created (see docs/model.md). */
+int rh_sim_set_phi(rh_sim *s, double phi, char *why, size_t whylen);
+/* Set one parameter by name.  Parameters of scope RH_PARAM_PREPARE change the particles and
+ * leave the sample unprepared. */
+int rh_sim_set_param(rh_sim *s, const char *key, const char *value, char *why, size_t whylen);
+const rh_params *rh_sim_params(const rh_sim *s);
+
+const rh_obs *rh_sim_obs(const rh_sim *s);
+void rh_sim_view(const rh_sim *s, rh_view *v);
+/* Bytes of memory the sample holds. */
+size_t rh_sim_bytes(const rh_sim *s);
+/* Neighbour-list rebuilds so far (for benchmarks and the skin choice). */
+long rh_sim_rebuilds(const rh_sim *s);
+/* Threads for the force loop (OpenMP); 1 when built without it. */
+int rh_sim_set_threads(rh_sim *s, int nthreads);
+/* Test hook: rebuild the neighbour list on every step (1) or on the displacement
+ * criterion (0, the default). */
+void rh_sim_force_rebuild_every_step(rh_sim *s, int on);
+
+#endif

@@ -1,0 +1,108 @@
+/* The simulator's state, visible inside core/ only (the daemon sees the opaque rh_sim).
+ *
+ * Structure of arrays, indexed by the particle's current slot; slots are re-sorted by cell
+ * at each neighbour-list rebuild, tag[] is the permanent identity.  Everything a restart
+ * needs to continue bit for bit is listed under "persistent"; the rest is scratch that the
+ * next step recomputes. */
+#ifndef RH_STATE_H
+#define RH_STATE_H
+
+#include <stdint.h>
+
+#include "sim.h"
+
+/* Half Verlet list in CSR form: the partners j of slot i are nbr[start[i] .. start[i+1]),
+ * each pair once.  The tangential spring of a pair lives beside it in hx/hy (oriented as
+ * the displacement of i relative to j); rebuilds carry it over by tag. */
+typedef struct rh_nlist {
+    long *start;     /* n + 1 offsets */
+    int32_t *nbr;    /* partner slots */
+    double *hx, *hy; /* tangential springs, NULL while mu == 0 */
+    long npairs, cap;
+    double rlist;        /* cutoff of the list: 2 R_max + skin */
+    double strain_since; /* sum |dgamma| since the last build */
+    double dmax2;        /* largest squared non-affine displacement since the build */
+    long nbuild;
+    /* cells (scratch) */
+    int ncx, ncy;
+    double cw;
+    long *cell_start; /* ncx*ncy + 1 */
+    int brute;        /* box too small for a 3x3 stencil: all pairs */
+    /* history carry-over (scratch) */
+    long *carry_start; /* n + 1 */
+    long *carry_tag;
+    double *carry_hx, *carry_hy;
+    long carry_cap;
+} rh_nlist;
+
+struct rh_sim {
+    rh_params p;
+    long n;
+    int prepared;
+    /* persistent */
+    double L;
+    double offset; /* Lees-Edwards image offset, kept in [0, L) */
+    double gdot;
+    long step;
+    double time, time_c;     /* Kahan-compensated sums */
+    double strain, strain_c;
+    double *x, *y, *vx, *vy, *w;  /* positions, lab velocities, angular velocities */
+    double *fx, *fy, *tq;         /* forces/torques of the last evaluation (needed by the kick) */
+    double *ax, *ay;              /* non-affine displacement since the last list build */
+    double *rad, *mass, *minv, *iinv;
+    long *tag;
+    rh_nlist nl;
+    rh_prog prog;
+    /* scratch */
+    double *vex, *vey, *wex; /* velocities seen by velocity-dependent forces */
+    double *pv[3];           /* owners of the predicted-velocity arrays */
+    double *tmp;             /* permutation buffer */
+    long *perm;
+    rh_obs obs;
+    char trouble[192];
+    int rebuild_every;
+    int nthreads;
+    double *tfx; /* per-thread force buffers (3 n per thread beyond the first) */
+};
+
+/* neighbor.c */
+int rh_nlist_alloc(rh_sim *s);
+void rh_nlist_free(rh_nlist *nl);
+int rh_nlist_build(rh_sim *s); /* sorts particles by cell, rebuilds, carries history */
+int rh_nlist_needs_build(const rh_sim *s);
+int rh_nlist_history_enable(rh_sim *s, int on);
+
+/* Lees-Edwards minimum image of r_i - r_j; returns the x-velocity shift of j's image
+ * relative to j itself (0 or -+gdot*L, to be added to v_i - v_j). */
+static inline double rh_le_image(const rh_sim *s, double *dx, double *dy)
+{
+    const double L = s->L, half = 0.5 * s->L;
+    double dvx = 0.0;
+    if (*dy > half) {
+        *dy -= L;
+        *dx -= s->offset;
+        dvx = -s->gdot * L;
+    } else if (*dy < -half) {
+        *dy += L;
+        *dx += s->offset;
+        dvx = s->gdot * L;
+    }
+    /* dx can be up to 2L away after the offset: two conditional wraps suffice */
+    if (*dx > half) *dx -= L;
+    if (*dx > half) *dx -= L;
+    if (*dx < -half) *dx += L;
+    if (*dx < -half) *dx += L;
+    return dvx;
+}
+
+/* contact.c: evaluates contact forces and torques into fx/fy/tq (which it zeroes first)
+ * and fills the contact parts of s->obs. */
+void rh_contact_forces(rh_sim *s);
+
+/* integrate.c */
+int rh_integrate_step(rh_sim *s);
+
+/* prepare.c */
+int rh_relax(rh_sim *s, int max_iter, double ftol);
+
+#endif

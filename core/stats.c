@@ -1,0 +1,313 @@
+/* Blocking error analysis and the bounded sample series; the method is described in
+ * stats.h. */
+#include "stats.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_cdf.h>
+#include <gsl/gsl_fit.h>
+
+#include "error.h"
+
+/* Levels with fewer blocks take no part in Jonsson's test: with 2 blocks the lag-1
+ * correlation is -1/2 whatever the data, with 3 it is hardly better. */
+#define RH_BLOCK_TEST_MIN 4
+/* False-alarm rate of the test for uncorrelated block means. */
+#define RH_BLOCK_ALPHA 0.05
+
+void rh_block_init(rh_block *b)
+{
+    memset(b, 0, sizeof *b);
+}
+
+void rh_block_reset(rh_block *b)
+{
+    rh_block_init(b);
+}
+
+int rh_block_add(rh_block *b, double x)
+{
+    if (!isfinite(x))
+        return RH_EINVAL;
+    if (b->count == 0)
+        b->shift = x;
+    b->count++;
+    double v = x - b->shift;
+    for (int k = 0; k < RH_BLOCK_LEVELS; k++) {
+        rh_block_lvl *l = &b->lev[k];
+        double prev = l->last;
+        if (l->n == 0)
+            l->first = v;
+        else
+            l->sumlag += prev * v;
+        l->n++;
+        l->sum += v;
+        l->sumsq += v * v;
+        l->last = v;
+        /* An odd count leaves this block waiting for its partner. */
+        if (l->n & 1)
+            break;
+        v = 0.5 * (prev + v);
+    }
+    return 0;
+}
+
+/* Mean, population variance and lag-1 autocorrelation of the block means of one level. */
+static void level_moments(const rh_block_lvl *l, double *mean, double *var, double *rho)
+{
+    double n = (double)l->n;
+    double m = l->sum / n;
+    double v = l->sumsq / n - m * m;
+    if (v < 0)
+        v = 0;
+    /* sum_{i<n-1} (b_i - m)(b_{i+1} - m), expanded in the stored sums */
+    double g = l->sumlag - m * (2 * l->sum - l->first - l->last) + (n - 1) * m * m;
+    *mean = m;
+    *var = v;
+    *rho = v > 0 ? (g / n) / v : 0;
+}
+
+/* Standard error of the mean from the blocks of one level (n >= 2). */
+static double level_err(const rh_block_lvl *l)
+{
+    double m, v, rho;
+    level_moments(l, &m, &v, &rho);
+    double n = (double)l->n;
+    return sqrt(v / (n - 1));
+}
+
+int rh_block_level_stats(const rh_block *b, int k, uint64_t *nblocks, double *err,
+                         double *err_err, double *rho1)
+{
+    if (k < 0 || k >= RH_BLOCK_LEVELS || b->lev[k].n < 2)
+        return RH_ERANGE;
+    const rh_block_lvl *l = &b->lev[k];
+    double m, v, rho;
+    level_moments(l, &m, &v, &rho);
+    double e = sqrt(v / ((double)l->n - 1));
+    if (nblocks)
+        *nblocks = l->n;
+    if (err)
+        *err = e;
+    if (err_err)
+        *err_err = e / sqrt(2.0 * ((double)l->n - 1));
+    if (rho1)
+        *rho1 = rho;
+    return 0;
+}
+
+int rh_block_result(const rh_block *b, rh_block_res *out)
+{
+    memset(out, 0, sizeof *out);
+    out->n = b->count;
+    out->block_size = 1;
+    if (b->count == 0)
+        return RH_ESTATE;
+    const rh_block_lvl *l0 = &b->lev[0];
+    out->mean = b->shift + l0->sum / (double)l0->n;
+    out->nblocks = l0->n;
+    if (b->count < 2)
+        return RH_ESTATE;
+
+    double n = (double)l0->n;
+    double m0, v0, r0;
+    level_moments(l0, &m0, &v0, &r0);
+    out->var = v0 * n / (n - 1);
+    out->err_naive = sqrt(out->var / n);
+
+    int top = -1; /* highest level taking part in the test */
+    int last_ok = 0; /* highest level with enough blocks for a trustworthy error */
+    double term[RH_BLOCK_LEVELS];
+    for (int k = 0; k < RH_BLOCK_LEVELS; k++) {
+        const rh_block_lvl *l = &b->lev[k];
+        if (l->n >= RH_BLOCK_MIN_BLOCKS)
+            last_ok = k;
+        if (l->n < RH_BLOCK_TEST_MIN)
+            break;
+        double m, v, rho;
+        level_moments(l, &m, &v, &rho);
+        term[k] = (double)l->n * rho * rho;
+        top = k;
+    }
+
+    int chosen = -1;
+    if (top >= 0) {
+        /* M_j for j = top..0, accumulated from the top; keep the smallest j that passes. */
+        double M = 0;
+        int pass[RH_BLOCK_LEVELS];
+        for (int j = top; j >= 0; j--) {
+            M += term[j];
+            pass[j] = M < gsl_cdf_chisq_Pinv(1 - RH_BLOCK_ALPHA, (double)(top - j + 1));
+        }
+        for (int j = 0; j <= top; j++) {
+            if (pass[j]) {
+                chosen = j;
+                break;
+            }
+        }
+    }
+
+    int level;
+    if (chosen >= 0 && b->lev[chosen].n >= RH_BLOCK_MIN_BLOCKS) {
+        level = chosen;
+        out->converged = 1;
+    } else {
+        level = last_ok;
+        out->converged = 0;
+    }
+    const rh_block_lvl *l = &b->lev[level];
+    out->level = level;
+    out->block_size = (uint64_t)1 << level;
+    out->nblocks = l->n;
+    out->err = level_err(l);
+    out->err_err = out->err / sqrt(2.0 * ((double)l->n - 1));
+    out->tau_int = out->err_naive > 0 ? 0.5 * (out->err / out->err_naive) *
+                                            (out->err / out->err_naive)
+                                      : 0.5;
+    return 0;
+}
+
+/* ---- bounded series ---------------------------------------------------------------- */
+
+int rh_series_init(rh_series *s, size_t capacity)
+{
+    memset(s, 0, sizeof *s);
+    if (capacity == 0 || capacity > SIZE_MAX / sizeof(double))
+        return RH_EINVAL;
+    s->strain = malloc(capacity * sizeof(double));
+    s->value = malloc(capacity * sizeof(double));
+    if (!s->strain || !s->value) {
+        rh_series_free(s);
+        return RH_ENOMEM;
+    }
+    s->cap = capacity;
+    return 0;
+}
+
+void rh_series_free(rh_series *s)
+{
+    free(s->strain);
+    free(s->value);
+    memset(s, 0, sizeof *s);
+}
+
+void rh_series_clear(rh_series *s)
+{
+    s->head = 0;
+    s->n = 0;
+    s->total = 0;
+}
+
+int rh_series_push(rh_series *s, double strain, double value)
+{
+    if (s->cap == 0)
+        return RH_ESTATE;
+    if (!isfinite(strain) || !isfinite(value))
+        return RH_EINVAL;
+    size_t slot;
+    if (s->n < s->cap) {
+        slot = s->head + s->n;
+        if (slot >= s->cap)
+            slot -= s->cap;
+        s->n++;
+    } else {
+        slot = s->head;
+        s->head = s->head + 1 == s->cap ? 0 : s->head + 1;
+    }
+    s->strain[slot] = strain;
+    s->value[slot] = value;
+    s->total++;
+    return 0;
+}
+
+size_t rh_series_count(const rh_series *s)
+{
+    return s->n;
+}
+
+static size_t series_slot(const rh_series *s, size_t i)
+{
+    size_t slot = s->head + i;
+    return slot >= s->cap ? slot - s->cap : slot;
+}
+
+int rh_series_get(const rh_series *s, size_t i, double *strain, double *value)
+{
+    if (i >= s->n)
+        return RH_ERANGE;
+    size_t slot = series_slot(s, i);
+    if (strain)
+        *strain = s->strain[slot];
+    if (value)
+        *value = s->value[slot];
+    return 0;
+}
+
+int rh_series_copy(const rh_series *s, size_t first, size_t n, double *strain, double *value)
+{
+    if (first > s->n || n > s->n - first)
+        return RH_ERANGE;
+    for (size_t i = 0; i < n; i++) {
+        size_t slot = series_slot(s, first + i);
+        if (strain)
+            strain[i] = s->strain[slot];
+        if (value)
+            value[i] = s->value[slot];
+    }
+    return 0;
+}
+
+int rh_series_drift(const rh_series *s, size_t first, size_t n, rh_drift *out)
+{
+    memset(out, 0, sizeof *out);
+    if (first > s->n || n > s->n - first)
+        return RH_ERANGE;
+    int nb;
+    if (n >= 64)
+        nb = 8;
+    else if (n >= 16)
+        nb = 4;
+    else
+        return RH_ERANGE;
+
+    double xb[8], yb[8];
+    double prev = -INFINITY, sum = 0;
+    for (int b = 0; b < nb; b++) {
+        size_t lo = (size_t)b * n / (size_t)nb, hi = (size_t)(b + 1) * n / (size_t)nb;
+        double sx = 0, sy = 0;
+        for (size_t i = lo; i < hi; i++) {
+            size_t slot = series_slot(s, first + i);
+            double g = s->strain[slot];
+            if (g < prev)
+                return RH_EINVAL;
+            prev = g;
+            sx += g;
+            sy += s->value[slot];
+        }
+        sum += sy;
+        xb[b] = sx / (double)(hi - lo);
+        yb[b] = sy / (double)(hi - lo);
+    }
+    double g0, g1;
+    rh_series_get(s, first, &g0, NULL);
+    rh_series_get(s, first + n - 1, &g1, NULL);
+    if (!(g1 > g0) || !(xb[nb - 1] > xb[0]))
+        return RH_EINVAL;
+
+    double c0, c1, cov00, cov01, cov11, sumsq;
+    gsl_fit_linear(xb, 1, yb, 1, (size_t)nb, &c0, &c1, &cov00, &cov01, &cov11, &sumsq);
+    out->nblocks = nb;
+    out->nsamples = n;
+    out->window = g1 - g0;
+    out->mean = sum / (double)n;
+    out->err_mean = sqrt(sumsq / (nb - 2) / nb);
+    out->slope = c1;
+    out->slope_err = sqrt(cov11);
+    out->drift = c1 * out->window;
+    out->drift_err = out->slope_err * out->window;
+    out->k = gsl_cdf_tdist_Pinv(0.975, (double)(nb - 2));
+    out->steady = fabs(c1) <= out->k * out->slope_err;
+    return 0;
+}

@@ -1,0 +1,130 @@
+/* Time-series statistics: the error of a mean of correlated samples, and a bounded series
+ * with a steady-state test.
+ *
+ * rh_block is Flyvbjerg-Petersen blocking in constant memory.  Level k holds the series of
+ * block means over 2^k consecutive samples; a new sample enters level 0 and, every second
+ * block of level k, the mean of the last two blocks enters level k+1, so one add touches two
+ * levels on average.  Each level keeps what the automatic choice of the block size needs
+ * (count, sum, sum of squares, lag-1 product sum), so the full series is never stored.
+ *
+ * The block size is chosen by Jonsson's test (Phys. Rev. E 98, 043304 (2018)): level j is
+ * accepted when the lag-1 autocorrelations rho_k of the block means of all levels k >= j are
+ * compatible with zero, i.e. M_j = sum_{k>=j} n_k rho_k^2 is below the 95% quantile of chi^2
+ * with one degree of freedom per level.  Blocking is right exactly when the block means are
+ * uncorrelated, and this tests that property directly, with a known false-alarm rate,
+ * instead of eyeballing a noisy plateau of error estimates.  It picks block size 1 for white
+ * noise (Lee's B^3 > 2N(...)^2 rule picks ~(2N)^(1/3) there) and, for an exponential
+ * correlation time tau, a block size ~(N tau^2)^(1/3), where the bias of the error, of order
+ * tau/B, is comparable to its statistical uncertainty 1/sqrt(2 N/B). */
+#ifndef RH_STATS_H
+#define RH_STATS_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define RH_BLOCK_LEVELS 40
+/* Fewer blocks than this make the error of the error above ~18%: reported, but flagged. */
+#define RH_BLOCK_MIN_BLOCKS 16
+
+/* One blocking level.  Values are stored shifted by rh_block.shift (the first sample) so
+ * that sums of squares do not cancel catastrophically when |mean| >> standard deviation. */
+typedef struct rh_block_lvl {
+    uint64_t n;    /* complete blocks of 2^k samples at this level */
+    double sum;    /* sum of the (shifted) block means */
+    double sumsq;  /* sum of their squares */
+    double sumlag; /* sum of products of consecutive block means b_i b_{i+1} */
+    double first;  /* first block mean (shifted) */
+    double last;   /* latest block mean (shifted); while n is odd it is also the pending
+                    * first half of the next block of level k+1 */
+} rh_block_lvl;
+
+/* Plain data, no pointers: a checkpoint writes count, shift and the RH_BLOCK_LEVELS levels'
+ * six fields and reading them back resumes the accumulation exactly.  The top level does not
+ * propagate further (2^39 samples is beyond any run). */
+typedef struct rh_block {
+    uint64_t count; /* samples added (== lev[0].n) */
+    double shift;   /* first sample, subtracted from everything stored */
+    rh_block_lvl lev[RH_BLOCK_LEVELS];
+} rh_block;
+
+typedef struct rh_block_res {
+    uint64_t n;          /* samples */
+    double mean;         /* mean of all samples */
+    double var;          /* sample variance of single samples (n-1 normalisation) */
+    double err_naive;    /* sqrt(var/n): right only for uncorrelated samples */
+    double err;          /* standard error of the mean from blocking */
+    double err_err;      /* statistical uncertainty of err: err/sqrt(2(nblocks-1)) */
+    double tau_int;      /* integrated autocorrelation time in samples, (err/err_naive)^2/2;
+                          * 1/2 for uncorrelated samples */
+    int level;           /* blocking level used, block size 2^level */
+    uint64_t block_size; /* samples per block */
+    uint64_t nblocks;    /* blocks at that level */
+    int converged;       /* 1 when Jonsson's test accepted a level with at least
+                          * RH_BLOCK_MIN_BLOCKS blocks.  0 means the series is too short for
+                          * a trustworthy error: err is then taken at the largest level with at
+                          * least RH_BLOCK_MIN_BLOCKS blocks (level 0 below 2*that many
+                          * samples) and is most likely an underestimate. */
+} rh_block_res;
+
+void rh_block_init(rh_block *b);
+void rh_block_reset(rh_block *b);
+/* O(1) amortised.  Non-finite x is refused with RH_EINVAL and nothing is changed. */
+int rh_block_add(rh_block *b, double x);
+/* Mean and errors.  RH_ESTATE with fewer than 2 samples (out then holds the count, the mean
+ * of what there is, zero errors, converged = 0). */
+int rh_block_result(const rh_block *b, rh_block_res *out);
+/* Diagnostics of one level: standard error of the mean from its blocks, the error of that,
+ * the lag-1 autocorrelation of its block means (0 when undefined).  Any out pointer may be
+ * NULL.  RH_ERANGE when the level has fewer than 2 blocks or k is out of range. */
+int rh_block_level_stats(const rh_block *b, int k, uint64_t *nblocks, double *err,
+                         double *err_err, double *rho1);
+
+/* The most recent samples of a scalar together with the strain at which each was taken:
+ * what stress histograms and stress-strain plots are made of.  Owns its memory. */
+typedef struct rh_series {
+    double *strain;
+    double *value;
+    size_t cap;     /* capacity fixed at init */
+    size_t head;    /* slot of the oldest sample held */
+    size_t n;       /* samples held, <= cap */
+    uint64_t total; /* samples ever pushed; total - n were overwritten */
+} rh_series;
+
+/* Steady-state test on a window of a series; see rh_series_drift. */
+typedef struct rh_drift {
+    int nblocks;      /* blocks the window was cut into (8, or 4 for short windows) */
+    size_t nsamples;  /* samples in the window */
+    double window;    /* strain covered: strain of last sample - strain of first */
+    double mean;      /* mean of all samples in the window */
+    double err_mean;  /* error of that mean from the scatter of the block means about the
+                       * fitted line (independent blocks assumed) */
+    double slope;     /* d value / d strain, least-squares line through the block means */
+    double slope_err; /* its standard error from the residual scatter */
+    double drift;     /* slope * window: change of the mean across the window */
+    double drift_err; /* slope_err * window */
+    double k;         /* threshold: Student t 97.5% quantile for nblocks-2 dof (2.447 for 8) */
+    int steady;       /* |slope| <= k * slope_err */
+} rh_drift;
+
+int rh_series_init(rh_series *s, size_t capacity);
+void rh_series_free(rh_series *s);
+void rh_series_clear(rh_series *s);
+/* Appends a sample, overwriting the oldest when full.  Non-finite input: RH_EINVAL. */
+int rh_series_push(rh_series *s, double strain, double value);
+size_t rh_series_count(const rh_series *s);
+/* Sample i, 0 = oldest held, count-1 = newest.  Either out pointer may be NULL. */
+int rh_series_get(const rh_series *s, size_t i, double *strain, double *value);
+/* Copies samples first .. first+n-1 into contiguous arrays (either may be NULL). */
+int rh_series_copy(const rh_series *s, size_t first, size_t n, double *strain, double *value);
+/* Drift of samples first .. first+n-1: the window is cut into nblocks equal blocks (8 when
+ * n >= 64, 4 when n >= 16, otherwise RH_ERANGE), a line is fitted to the block means against
+ * their mean strain, and the window is steady when the slope is not significant at the 5%
+ * level.  For equal blocks drift_err = err_mean * nblocks*sqrt(12/(nblocks^2-1)) ~ 3.5
+ * err_mean, so the rule reads |drift| < 8.5 err_mean for 8 blocks: the fitted drift of a
+ * stationary series scatters by 3.5 err_mean, and a tighter threshold would keep flagging
+ * steady runs.  Blocks must be longer than the correlation time; if they are not, slow
+ * fluctuations pass for drift and the test errs towards "not steady".  The strain must not
+ * decrease along the window and must advance across it (else RH_EINVAL). */
+int rh_series_drift(const rh_series *s, size_t first, size_t n, rh_drift *out);
+
+#endif
