@@ -2,6 +2,7 @@
 #include "measure.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -93,4 +94,29 @@ void rh_meas_energy(const rh_meas *m, const rh_sim *s, rh_energy_report *r)
     r->frac_slide = acc_est(&m->fs);
     r->dv2 = acc_est(&m->dv2);
     r->samples = m->samples;
+}
+
+size_t rh_meas_blob_size(const rh_meas *m)
+{
+    (void)m;
+    return sizeof(uint32_t) + sizeof *m;
+}
+
+int rh_meas_blob_save(const rh_meas *m, void *buf, size_t len)
+{
+    if (len < rh_meas_blob_size(m)) return RH_EINVAL;
+    uint32_t v = 1;
+    memcpy(buf, &v, sizeof v);
+    memcpy((char *)buf + sizeof v, m, sizeof *m);
+    return 0;
+}
+
+int rh_meas_blob_load(rh_meas *m, const void *buf, size_t len)
+{
+    uint32_t v;
+    if (len != rh_meas_blob_size(m)) return RH_EIO;
+    memcpy(&v, buf, sizeof v);
+    if (v != 1) return RH_EIO;
+    memcpy(m, (const char *)buf + sizeof v, sizeof *m);
+    return 0;
 }

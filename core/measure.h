@@ -45,4 +45,11 @@ void rh_meas_update(rh_meas *m, const rh_sim *s);
 void rh_meas_stress(const rh_meas *m, const rh_sim *s, rh_stress_report *out);
 void rh_meas_energy(const rh_meas *m, const rh_sim *s, rh_energy_report *out);
 
+/* Checkpoint support: all accumulators as one opaque, versioned, endian-naive blob (a
+ * checkpoint is read back on the machine kind that wrote it).  load refuses a blob of
+ * another version or size with RH_EIO and leaves m untouched. */
+size_t rh_meas_blob_size(const rh_meas *m);
+int rh_meas_blob_save(const rh_meas *m, void *buf, size_t len);
+int rh_meas_blob_load(rh_meas *m, const void *buf, size_t len);
+
 #endif
