@@ -67,7 +67,11 @@ static void frictionless(rh_sim *s)
             } else if (dy < -half) {
                 dy += L, dx += off, dvs = shift;
             }
-            dx -= L * rint(dx / L);
+            /* |dx| < 2L here: two branch-free-friendly wraps instead of rint(dx/L) */
+            dx -= dx > half ? L : 0.0;
+            dx -= dx > half ? L : 0.0;
+            dx += dx < -half ? L : 0.0;
+            dx += dx < -half ? L : 0.0;
             const double rs = ri + rad[j], r2 = dx * dx + dy * dy;
             if (r2 >= rs * rs) continue;
             const double r = sqrt(r2), rinv = 1.0 / r, nx = dx * rinv, ny = dy * rinv;
@@ -117,7 +121,11 @@ static void frictional(rh_sim *s)
             } else if (dy < -half) {
                 dy += L, dx += off, dvs = shift;
             }
-            dx -= L * rint(dx / L);
+            /* |dx| < 2L here: two branch-free-friendly wraps instead of rint(dx/L) */
+            dx -= dx > half ? L : 0.0;
+            dx -= dx > half ? L : 0.0;
+            dx += dx < -half ? L : 0.0;
+            dx += dx < -half ? L : 0.0;
             const double rj = rad[j], rs = ri + rj, r2 = dx * dx + dy * dy;
             if (r2 >= rs * rs) { /* open: the contact's spring is forgotten */
                 hx[k] = 0.0, hy[k] = 0.0;

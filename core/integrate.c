@@ -74,9 +74,18 @@ int rh_integrate_step(rh_sim *s)
             x[i] += off;
             vx[i] += gdot * L;
         }
-        if (y[i] >= L || y[i] < 0.0) y[i] = 0.0; /* only NaN-free garbage gets here */
-        x[i] -= L * floor(x[i] / L);
-        if (x[i] >= L) x[i] = 0.0;
+        /* after the shift |x| < 3L; a particle faster than L per step is caught below */
+        x[i] += x[i] < 0.0 ? L : 0.0;
+        x[i] += x[i] < 0.0 ? L : 0.0;
+        x[i] -= x[i] >= L ? L : 0.0;
+        x[i] -= x[i] >= L ? L : 0.0;
+        if (!(x[i] >= 0.0 && x[i] < L && y[i] >= 0.0 && y[i] < L)) {
+            x[i] = fmod(fmod(x[i], L) + L, L); /* runaway or NaN: flagged as trouble */
+            y[i] = fmod(fmod(y[i], L) + L, L);
+            if (!(x[i] >= 0.0 && x[i] < L)) x[i] = 0.0;
+            if (!(y[i] >= 0.0 && y[i] < L)) y[i] = 0.0;
+            jump2 = INFINITY, jumper = i;
+        }
         if (predict) {
             s->vex[i] = vx[i] + c * fx[i];
             s->vey[i] = vy[i] + c * fy[i];
