@@ -29,10 +29,8 @@ void rh_block_reset(rh_block *b)
 
 int rh_block_add(rh_block *b, double x)
 {
-    if (!isfinite(x))
-        return RH_EINVAL;
-    if (b->count == 0)
-        b->shift = x;
+    if (!isfinite(x)) return RH_EINVAL;
+    if (b->count == 0) b->shift = x;
     b->count++;
     double v = x - b->shift;
     for (int k = 0; k < RH_BLOCK_LEVELS; k++) {
@@ -47,8 +45,7 @@ int rh_block_add(rh_block *b, double x)
         l->sumsq += v * v;
         l->last = v;
         /* An odd count leaves this block waiting for its partner. */
-        if (l->n & 1)
-            break;
+        if (l->n & 1) break;
         v = 0.5 * (prev + v);
     }
     return 0;
@@ -60,8 +57,7 @@ static void level_moments(const rh_block_lvl *l, double *mean, double *var, doub
     double n = (double)l->n;
     double m = l->sum / n;
     double v = l->sumsq / n - m * m;
-    if (v < 0)
-        v = 0;
+    if (v < 0) v = 0;
     /* sum_{i<n-1} (b_i - m)(b_{i+1} - m), expanded in the stored sums */
     double g = l->sumlag - m * (2 * l->sum - l->first - l->last) + (n - 1) * m * m;
     *mean = m;
@@ -78,23 +74,18 @@ static double level_err(const rh_block_lvl *l)
     return sqrt(v / (n - 1));
 }
 
-int rh_block_level_stats(const rh_block *b, int k, uint64_t *nblocks, double *err,
-                         double *err_err, double *rho1)
+int rh_block_level_stats(const rh_block *b, int k, uint64_t *nblocks, double *err, double *err_err,
+                         double *rho1)
 {
-    if (k < 0 || k >= RH_BLOCK_LEVELS || b->lev[k].n < 2)
-        return RH_ERANGE;
+    if (k < 0 || k >= RH_BLOCK_LEVELS || b->lev[k].n < 2) return RH_ERANGE;
     const rh_block_lvl *l = &b->lev[k];
     double m, v, rho;
     level_moments(l, &m, &v, &rho);
     double e = sqrt(v / ((double)l->n - 1));
-    if (nblocks)
-        *nblocks = l->n;
-    if (err)
-        *err = e;
-    if (err_err)
-        *err_err = e / sqrt(2.0 * ((double)l->n - 1));
-    if (rho1)
-        *rho1 = rho;
+    if (nblocks) *nblocks = l->n;
+    if (err) *err = e;
+    if (err_err) *err_err = e / sqrt(2.0 * ((double)l->n - 1));
+    if (rho1) *rho1 = rho;
     return 0;
 }
 
@@ -103,13 +94,11 @@ int rh_block_result(const rh_block *b, rh_block_res *out)
     memset(out, 0, sizeof *out);
     out->n = b->count;
     out->block_size = 1;
-    if (b->count == 0)
-        return RH_ESTATE;
+    if (b->count == 0) return RH_ESTATE;
     const rh_block_lvl *l0 = &b->lev[0];
     out->mean = b->shift + l0->sum / (double)l0->n;
     out->nblocks = l0->n;
-    if (b->count < 2)
-        return RH_ESTATE;
+    if (b->count < 2) return RH_ESTATE;
 
     double n = (double)l0->n;
     double m0, v0, r0;
@@ -117,15 +106,13 @@ int rh_block_result(const rh_block *b, rh_block_res *out)
     out->var = v0 * n / (n - 1);
     out->err_naive = sqrt(out->var / n);
 
-    int top = -1; /* highest level taking part in the test */
-    int last_ok = 0; /* highest level with enough blocks for a trustworthy error */
+    int top = -1;    /* highest level taking part in the test */
+    int last_ok = 0; /* highest level with enough blocks for a fallback error */
     double term[RH_BLOCK_LEVELS];
     for (int k = 0; k < RH_BLOCK_LEVELS; k++) {
         const rh_block_lvl *l = &b->lev[k];
-        if (l->n >= RH_BLOCK_MIN_BLOCKS)
-            last_ok = k;
-        if (l->n < RH_BLOCK_TEST_MIN)
-            break;
+        if (l->n >= RH_BLOCK_FALLBACK_BLOCKS) last_ok = k;
+        if (l->n < RH_BLOCK_TEST_MIN) break;
         double m, v, rho;
         level_moments(l, &m, &v, &rho);
         term[k] = (double)l->n * rho * rho;
@@ -149,9 +136,13 @@ int rh_block_result(const rh_block *b, rh_block_res *out)
         }
     }
 
+    /* The test accepts the first level whose residual correlation is merely undetectable,
+     * |rho| < ~2/sqrt(n), which can still bias the variance by ~4/sqrt(n); one doubling
+     * more halves what is left, for a sqrt(2) larger error of the error. */
     int level;
-    if (chosen >= 0 && b->lev[chosen].n >= RH_BLOCK_MIN_BLOCKS) {
-        level = chosen;
+    if (chosen >= 0 && chosen + 1 < RH_BLOCK_LEVELS &&
+        b->lev[chosen + 1].n >= RH_BLOCK_MIN_BLOCKS) {
+        level = chosen + 1;
         out->converged = 1;
     } else {
         level = last_ok;
@@ -163,9 +154,8 @@ int rh_block_result(const rh_block *b, rh_block_res *out)
     out->nblocks = l->n;
     out->err = level_err(l);
     out->err_err = out->err / sqrt(2.0 * ((double)l->n - 1));
-    out->tau_int = out->err_naive > 0 ? 0.5 * (out->err / out->err_naive) *
-                                            (out->err / out->err_naive)
-                                      : 0.5;
+    out->tau_int =
+        out->err_naive > 0 ? 0.5 * (out->err / out->err_naive) * (out->err / out->err_naive) : 0.5;
     return 0;
 }
 
@@ -174,8 +164,7 @@ int rh_block_result(const rh_block *b, rh_block_res *out)
 int rh_series_init(rh_series *s, size_t capacity)
 {
     memset(s, 0, sizeof *s);
-    if (capacity == 0 || capacity > SIZE_MAX / sizeof(double))
-        return RH_EINVAL;
+    if (capacity == 0 || capacity > SIZE_MAX / sizeof(double)) return RH_EINVAL;
     s->strain = malloc(capacity * sizeof(double));
     s->value = malloc(capacity * sizeof(double));
     if (!s->strain || !s->value) {
@@ -202,15 +191,12 @@ void rh_series_clear(rh_series *s)
 
 int rh_series_push(rh_series *s, double strain, double value)
 {
-    if (s->cap == 0)
-        return RH_ESTATE;
-    if (!isfinite(strain) || !isfinite(value))
-        return RH_EINVAL;
+    if (s->cap == 0) return RH_ESTATE;
+    if (!isfinite(strain) || !isfinite(value)) return RH_EINVAL;
     size_t slot;
     if (s->n < s->cap) {
         slot = s->head + s->n;
-        if (slot >= s->cap)
-            slot -= s->cap;
+        if (slot >= s->cap) slot -= s->cap;
         s->n++;
     } else {
         slot = s->head;
@@ -235,26 +221,20 @@ static size_t series_slot(const rh_series *s, size_t i)
 
 int rh_series_get(const rh_series *s, size_t i, double *strain, double *value)
 {
-    if (i >= s->n)
-        return RH_ERANGE;
+    if (i >= s->n) return RH_ERANGE;
     size_t slot = series_slot(s, i);
-    if (strain)
-        *strain = s->strain[slot];
-    if (value)
-        *value = s->value[slot];
+    if (strain) *strain = s->strain[slot];
+    if (value) *value = s->value[slot];
     return 0;
 }
 
 int rh_series_copy(const rh_series *s, size_t first, size_t n, double *strain, double *value)
 {
-    if (first > s->n || n > s->n - first)
-        return RH_ERANGE;
+    if (first > s->n || n > s->n - first) return RH_ERANGE;
     for (size_t i = 0; i < n; i++) {
         size_t slot = series_slot(s, first + i);
-        if (strain)
-            strain[i] = s->strain[slot];
-        if (value)
-            value[i] = s->value[slot];
+        if (strain) strain[i] = s->strain[slot];
+        if (value) value[i] = s->value[slot];
     }
     return 0;
 }
@@ -262,8 +242,7 @@ int rh_series_copy(const rh_series *s, size_t first, size_t n, double *strain, d
 int rh_series_drift(const rh_series *s, size_t first, size_t n, rh_drift *out)
 {
     memset(out, 0, sizeof *out);
-    if (first > s->n || n > s->n - first)
-        return RH_ERANGE;
+    if (first > s->n || n > s->n - first) return RH_ERANGE;
     int nb;
     if (n >= 64)
         nb = 8;
@@ -280,8 +259,7 @@ int rh_series_drift(const rh_series *s, size_t first, size_t n, rh_drift *out)
         for (size_t i = lo; i < hi; i++) {
             size_t slot = series_slot(s, first + i);
             double g = s->strain[slot];
-            if (g < prev)
-                return RH_EINVAL;
+            if (g < prev) return RH_EINVAL;
             prev = g;
             sx += g;
             sy += s->value[slot];
@@ -290,11 +268,9 @@ int rh_series_drift(const rh_series *s, size_t first, size_t n, rh_drift *out)
         xb[b] = sx / (double)(hi - lo);
         yb[b] = sy / (double)(hi - lo);
     }
-    double g0, g1;
-    rh_series_get(s, first, &g0, NULL);
-    rh_series_get(s, first + n - 1, &g1, NULL);
-    if (!(g1 > g0) || !(xb[nb - 1] > xb[0]))
-        return RH_EINVAL;
+    double g0 = s->strain[series_slot(s, first)];
+    double g1 = s->strain[series_slot(s, first + n - 1)];
+    if (!(g1 > g0) || !(xb[nb - 1] > xb[0])) return RH_EINVAL;
 
     double c0, c1, cov00, cov01, cov11, sumsq;
     gsl_fit_linear(xb, 1, yb, 1, (size_t)nb, &c0, &c1, &cov00, &cov01, &cov11, &sumsq);

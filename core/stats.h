@@ -7,15 +7,19 @@
  * levels on average.  Each level keeps what the automatic choice of the block size needs
  * (count, sum, sum of squares, lag-1 product sum), so the full series is never stored.
  *
- * The block size is chosen by Jonsson's test (Phys. Rev. E 98, 043304 (2018)): level j is
- * accepted when the lag-1 autocorrelations rho_k of the block means of all levels k >= j are
+ * The block size is chosen with Jonsson's test (Phys. Rev. E 98, 043304 (2018)): level j
+ * passes when the lag-1 autocorrelations rho_k of the block means of all levels k >= j are
  * compatible with zero, i.e. M_j = sum_{k>=j} n_k rho_k^2 is below the 95% quantile of chi^2
- * with one degree of freedom per level.  Blocking is right exactly when the block means are
- * uncorrelated, and this tests that property directly, with a known false-alarm rate,
- * instead of eyeballing a noisy plateau of error estimates.  It picks block size 1 for white
- * noise (Lee's B^3 > 2N(...)^2 rule picks ~(2N)^(1/3) there) and, for an exponential
- * correlation time tau, a block size ~(N tau^2)^(1/3), where the bias of the error, of order
- * tau/B, is comparable to its statistical uncertainty 1/sqrt(2 N/B). */
+ * with one degree of freedom per level; the error is then taken one level above the first
+ * level that passes.  Blocking is right exactly when the block means are uncorrelated, and
+ * this tests that property directly, with a known false-alarm rate, instead of eyeballing a
+ * noisy plateau of error estimates.  A level passes as soon as its residual correlation is
+ * undetectable with its n blocks, |rho| < ~2/sqrt(n), which can still bias the variance by
+ * ~4/sqrt(n); the extra doubling halves that for a sqrt(2) larger error of the error.  The
+ * result counts as converged only with RH_BLOCK_MIN_BLOCKS blocks at the level used.  On
+ * AR(1) series this gives block size 2 for white noise (Lee's B^3 > 2N(...)^2 rule picks
+ * ~(2N)^(1/3) there), errors ~5% low on average once converged, and "not converged" for
+ * series shorter than a few hundred integrated correlation times (see docs). */
 #ifndef RH_STATS_H
 #define RH_STATS_H
 
@@ -23,8 +27,12 @@
 #include <stdint.h>
 
 #define RH_BLOCK_LEVELS 40
-/* Fewer blocks than this make the error of the error above ~18%: reported, but flagged. */
-#define RH_BLOCK_MIN_BLOCKS 16
+/* Blocks needed at the level used for the error to count as converged: the error of the
+ * error is then below 13%, and the level below, where the test passed, had 64 blocks or
+ * more, enough to see a residual correlation of ~0.25. */
+#define RH_BLOCK_MIN_BLOCKS 32
+/* Blocks at the level the error is taken from when not converged. */
+#define RH_BLOCK_FALLBACK_BLOCKS 16
 
 /* One blocking level.  Values are stored shifted by rh_block.shift (the first sample) so
  * that sums of squares do not cancel catastrophically when |mean| >> standard deviation. */
@@ -59,11 +67,11 @@ typedef struct rh_block_res {
     int level;           /* blocking level used, block size 2^level */
     uint64_t block_size; /* samples per block */
     uint64_t nblocks;    /* blocks at that level */
-    int converged;       /* 1 when Jonsson's test accepted a level with at least
-                          * RH_BLOCK_MIN_BLOCKS blocks.  0 means the series is too short for
-                          * a trustworthy error: err is then taken at the largest level with at
-                          * least RH_BLOCK_MIN_BLOCKS blocks (level 0 below 2*that many
-                          * samples) and is most likely an underestimate. */
+    int converged;       /* 1 when the level above the first one Jonsson's test accepts has
+                          * at least RH_BLOCK_MIN_BLOCKS blocks.  0 means the series is too
+                          * short for a trustworthy error: err is then taken at the largest
+                          * level with at least RH_BLOCK_FALLBACK_BLOCKS blocks (level 0
+                          * below 16 samples) and is most likely an underestimate. */
 } rh_block_res;
 
 void rh_block_init(rh_block *b);
@@ -76,8 +84,8 @@ int rh_block_result(const rh_block *b, rh_block_res *out);
 /* Diagnostics of one level: standard error of the mean from its blocks, the error of that,
  * the lag-1 autocorrelation of its block means (0 when undefined).  Any out pointer may be
  * NULL.  RH_ERANGE when the level has fewer than 2 blocks or k is out of range. */
-int rh_block_level_stats(const rh_block *b, int k, uint64_t *nblocks, double *err,
-                         double *err_err, double *rho1);
+int rh_block_level_stats(const rh_block *b, int k, uint64_t *nblocks, double *err, double *err_err,
+                         double *rho1);
 
 /* The most recent samples of a scalar together with the strain at which each was taken:
  * what stress histograms and stress-strain plots are made of.  Owns its memory. */
