@@ -3,17 +3,24 @@
  * For a pair i, j with r_ij = r_i - r_j (Lees-Edwards minimum image), n = r_ij / r,
  * overlap delta = R_i + R_j - r > 0, relative velocity v_r = v_i - v_j (+ the image shift):
  *   normal      F_n = k_n delta - gamma_n m* (v_r . n)        (m* = 1, or m_i m_j/(m_i+m_j))
- *   slip vel.   v_t = v_r - (v_r . n) n + (R_i w_i + R_j w_j) (n_y, -n_x)
+ *   slip vel.   v_t = v_r - (v_r . n) n + (a_i w_i + a_j w_j) (n_y, -n_x)
  *   spring      xi <- |xi| (xi - (xi.n) n)/|xi - (xi.n) n|   (rotated into the tangent
  *                                                              plane, length kept)
- *               xi <- xi + v_t dt
+ *               xi <- xi + v_t' dt   (v_t' the slip from the half-step velocities v(t+dt/2)
+ *                                      that moved the positions, with predict along the
+ *                                      tangent at t+dt/2: the midpoint rule; with half
+ *                                      along n(t+dt), = v_t as in LAMMPS; none at setup)
  *               F_t = -k_t xi - gamma_t m* v_t
  *   Coulomb     if |F_t| > mu |F_n|:  F_t <- mu|F_n| F_t/|F_t| and xi is rescaled so that
  *               -k_t xi - gamma_t m* v_t equals the capped force (slip)
  *   force on i  F_n n + F_t, on j the opposite; torque on i -a_i (n x F_t), on j -a_j (n x F_t)
- *               with the arm a = R - delta/2 (contact point) or R.
+ *               with the arm a = R - delta/2 (contact point) or R; arm=granular takes
+ *               the contact point for the torque but R for the slip, as LAMMPS granular.
  * This is LAMMPS's `pair granular hooke ... tangential linear_history ... damping velocity`
- * update order; the spring energy removed by the cap is the frictional dissipation.
+ * update order.  Frictional dissipation, per step: the spring energy the cap removes less
+ * k_t dxi.(xi_trial - xi_capped)/2 (which makes it the work of the trapezoid force the
+ * integrator applies, minus the spring's energy change: the budget closes at O(dt^2)), and
+ * the energy and last work of the spring of a contact that opens.
  *
  * The springs are kept only while mu > 0: the frictionless kernel below skips the whole
  * tangential machinery (and the integrator skips rotations). */
@@ -94,21 +101,28 @@ static void frictionless(rh_sim *s)
     finish(s, &a);
 }
 
-static void frictional(rh_sim *s)
+static void frictional(rh_sim *s, double dth)
 {
     const rh_params *p = &s->p;
     const rh_nlist *nl = &s->nl;
-    const double kn = p->kn, gn = p->gn, kt = p->kt, gt = p->gt, mu = p->mu, dt = p->dt;
+    const double kn = p->kn, gn = p->gn, kt = p->kt, gt = p->gt, mu = p->mu;
     const double L = s->L, half = 0.5 * L, off = s->offset, shift = s->gdot * L;
     const int reduced = p->dashpot == RH_DASHPOT_REDUCED;
-    const int contact_arm = p->arm == RH_ARM_CONTACT;
+    /* lever of the torque, and lever of the spin in the slip velocity: the same one
+     * (contact: R - delta/2, radius: R) makes the contact's work on the spins exactly the
+     * spring's and dashpot's, so the energy budget closes; LAMMPS granular mixes them */
+    const int torque_at_contact = p->arm != RH_ARM_RADIUS;
+    const int slip_at_contact = p->arm == RH_ARM_CONTACT;
     const int cap_total = p->coulomb == RH_COULOMB_TOTAL;
     const double *restrict x = s->x, *restrict y = s->y, *restrict rad = s->rad;
     const double *restrict vx = s->vex, *restrict vy = s->vey, *restrict w = s->wex;
+    /* the lab velocities: v(t+dt/2) inside a step (read only; may alias vx, vy, w) */
+    const double *restrict hvx = s->vx, *restrict hvy = s->vy, *restrict hw = s->w;
     const double *restrict m = s->mass;
     double *restrict fx = s->fx, *restrict fy = s->fy, *restrict tq = s->tq;
     double *restrict hx = nl->hx, *restrict hy = nl->hy;
     const double kt_inv = kt > 0 ? 1.0 / kt : 0.0;
+    const double mid = p->veval == RH_VEVAL_PREDICT ? 0.5 * dth : 0.0;
     acc_t a = {0};
     for (long i = 0; i < s->n; i++) {
         const double xi = x[i], yi = y[i], ri = rad[i], vxi = vx[i], vyi = vy[i], wi = w[i];
@@ -128,6 +142,16 @@ static void frictional(rh_sim *s)
             dx += dx < -half ? L : 0.0;
             const double rj = rad[j], rs = ri + rj, r2 = dx * dx + dy * dy;
             if (r2 >= rs * rs) { /* open: the contact's spring is forgotten */
+                const double sx = hx[k], sy = hy[k];
+                if (sx != 0.0 || sy != 0.0) {
+                    /* dissipated: its energy, and the work its last force -k_t xi did on
+                     * this step's slip (the trapezoid the integrator applies to it) */
+                    const double hrx = hvx[i] - hvx[j] + dvs, hry = hvy[i] - hvy[j];
+                    const double r = sqrt(r2), hd = slip_at_contact ? 0.5 * (rs - r) : 0.0;
+                    const double hws = (ri - hd) * hw[i] + (rj - hd) * hw[j];
+                    const double slip = sx * hrx + sy * hry + hws * (sx * dy - sy * dx) / r;
+                    a.dfric += 0.5 * kt * (sx * sx + sy * sy + slip * dth);
+                }
                 hx[k] = 0.0, hy[k] = 0.0;
                 continue;
             }
@@ -137,8 +161,10 @@ static void frictional(rh_sim *s)
             const double vn = vrx * nx + vry * ny;
             const double meff = reduced ? m[i] * m[j] / (m[i] + m[j]) : 1.0;
             const double fn = kn * delta - gn * meff * vn;
-            /* slip velocity at the contact point, full radii as in LAMMPS */
-            const double ws = ri * wi + rj * w[j];
+            /* slip velocity at the contact point */
+            const double li = slip_at_contact ? ri - 0.5 * delta : ri;
+            const double lj = slip_at_contact ? rj - 0.5 * delta : rj;
+            const double ws = li * wi + lj * w[j];
             const double vtx = vrx - vn * nx + ws * ny, vty = vry - vn * ny - ws * nx;
             /* keep the spring in the current tangent plane, with its length */
             double sx = hx[k], sy = hy[k];
@@ -150,18 +176,31 @@ static void frictional(rh_sim *s)
                 const double sc = p2 > 0.0 ? sqrt(mag2 / p2) : 0.0;
                 sx *= sc, sy *= sc;
             }
-            sx += vtx * dt, sy += vty * dt;
+            /* the spring grows by the slip over the step, which the half-step velocities
+             * give (the positions moved with them); v(t+dt) here would make the spring, and
+             * with it the frictional dynamics and the energy budget, first order in dt */
+            const double hrx = hvx[i] - hvx[j] + dvs, hry = hvy[i] - hvy[j];
+            const double hn = hrx * nx + hry * ny;
+            /* the levers at t+dt/2 too: delta(t+dt/2) = delta + hn dt/2 to first order */
+            const double hd = slip_at_contact ? 0.5 * mid * hn : 0.0;
+            const double hws = (li - hd) * hw[i] + (lj - hd) * hw[j];
+            /* predict: the slip measured along the tangent at t+dt/2, t + (v.t) dt/(2r) n to
+             * first order, not at t+dt (the midpoint rule; LAMMPS uses t+dt) */
+            const double hm = mid * (hrx * ny - hry * nx) * hn * rinv;
+            const double ix = (hrx - hn * nx + (hws + hm) * ny) * dth;
+            const double iy = (hry - hn * ny - (hws + hm) * nx) * dth;
+            sx += ix, sy += iy;
             const double gtm = gt * meff;
             double ftx = -kt * sx - gtm * vtx, fty = -kt * sy - gtm * vty;
             const double fcrit = mu * (cap_total ? fabs(fn) : kn * delta);
             const double ft2 = ftx * ftx + fty * fty;
             double espring = 0.5 * kt * (sx * sx + sy * sy);
             if (ft2 > fcrit * fcrit) {
-                const double ratio = fcrit / sqrt(ft2);
+                const double ratio = fcrit / sqrt(ft2), tx = sx, ty = sy;
                 ftx *= ratio, fty *= ratio;
                 sx = -(ftx + gtm * vtx) * kt_inv, sy = -(fty + gtm * vty) * kt_inv;
                 const double e_after = 0.5 * kt * (sx * sx + sy * sy);
-                a.dfric += espring - e_after;
+                a.dfric += espring - e_after - 0.5 * kt * (ix * (tx - sx) + iy * (ty - sy));
                 espring = e_after;
                 a.ns++;
             } else {
@@ -170,8 +209,8 @@ static void frictional(rh_sim *s)
             hx[k] = sx, hy[k] = sy;
             const double Fx = fn * nx + ftx, Fy = fn * ny + fty;
             const double nxf = nx * fty - ny * ftx; /* (n x F_t)_z */
-            const double ai = contact_arm ? ri - 0.5 * delta : ri;
-            const double aj = contact_arm ? rj - 0.5 * delta : rj;
+            const double ai = torque_at_contact ? ri - 0.5 * delta : ri;
+            const double aj = torque_at_contact ? rj - 0.5 * delta : rj;
             fxi += Fx, fyi += Fy, tqi -= ai * nxf;
             fx[j] -= Fx, fy[j] -= Fy, tq[j] -= aj * nxf;
             a.wxx += dx * Fx, a.wyy += dy * Fy, a.wxy += dx * Fy, a.wyx += dy * Fx;
@@ -186,14 +225,27 @@ static void frictional(rh_sim *s)
     finish(s, &a);
 }
 
-void rh_contact_forces(rh_sim *s)
+static void contact_forces(rh_sim *s, double dth)
 {
     size_t bytes = (size_t)s->n * sizeof(double);
     memset(s->fx, 0, bytes);
     memset(s->fy, 0, bytes);
     memset(s->tq, 0, bytes);
     if (s->p.mu > 0.0)
-        frictional(s);
+        frictional(s, dth);
     else
         frictionless(s);
+}
+
+void rh_contact_forces(rh_sim *s)
+{
+    contact_forces(s, s->p.dt);
+}
+
+/* The forces at a state set from outside (prepare, set-phi, a given configuration): the
+ * springs are taken as they are, without a step's increment (LAMMPS: no history update
+ * during setup). */
+void rh_contact_forces_setup(rh_sim *s)
+{
+    contact_forces(s, 0.0);
 }

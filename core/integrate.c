@@ -8,9 +8,11 @@
  *   v += f dt/2m, w += tq dt/2I                    (second half kick)
  *   after: x, v, w, f, tq at t+dt.
  *
- * Velocity-dependent forces (dashpots, drag, the spring increment) need the velocity at
- * t+dt, which is not known yet.  LAMMPS uses the half-step velocity v_e = v(t+dt/2): the
- * error in the force is O(dt), so the dissipative dynamics is only first-order accurate.
+ * Velocity-dependent forces (dashpots, drag) need the velocity at t+dt, which is not known
+ * yet (the tangential spring's increment is a displacement: it takes the half-step
+ * velocities the drift used, in both modes; see contact.c).  LAMMPS uses the half-step
+ * velocity v_e = v(t+dt/2): the error in the force is O(dt), so the dissipative dynamics is
+ * only first-order accurate.
  * veval=predict (the default) uses v_e = v(t) + dt f(t)/m, which differs from v(t+dt) by
  * O(dt^2) and makes the scheme second order for the dissipative forces too; veval=half
  * reproduces LAMMPS. */
@@ -73,6 +75,7 @@ int rh_integrate_step(rh_sim *s)
             y[i] += L;
             x[i] += off;
             vx[i] += gdot * L;
+            if (y[i] >= L) y[i] = nextafter(L, 0.0); /* -tiny + L rounded up to L */
         }
         /* after the shift |x| < 3L; a particle faster than L per step is caught below */
         x[i] += x[i] < 0.0 ? L : 0.0;

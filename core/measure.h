@@ -6,6 +6,8 @@
 
 #include <stddef.h>
 
+#include "corr.h"
+#include "hist.h"
 #include "sim.h"
 
 typedef struct rh_meas rh_meas;
@@ -44,6 +46,24 @@ void rh_meas_reset(rh_meas *m, const rh_sim *s);
 void rh_meas_update(rh_meas *m, const rh_sim *s);
 void rh_meas_stress(const rh_meas *m, const rh_sim *s, rh_stress_report *out);
 void rh_meas_energy(const rh_meas *m, const rh_sim *s, rh_energy_report *out);
+
+/* Series kept for distributions and stress-strain plots (the last `series_cap` steps). */
+enum rh_series_id { RH_SERIES_SXY = 0, RH_SERIES_P = 1, RH_SERIES_RATE = 2, RH_SERIES_COUNT };
+const char *rh_series_name(int id);
+int rh_series_lookup(const char *name); /* -1 if unknown */
+size_t rh_meas_series_count(const rh_meas *m, int id);
+/* Copy the newest `n` samples (n <= count) of a series, oldest first. */
+int rh_meas_series_copy(const rh_meas *m, int id, size_t n, double *strain, double *value);
+/* Distribution of the newest `window` samples (0: all held since the reset) of a series. */
+int rh_meas_hist(const rh_meas *m, int id, size_t window, int nbins, int logbins,
+                 rh_hist_res *hist, rh_bimodal *bimodal);
+
+/* The velocity correlation is sampled only while enabled, every `every` steps. */
+int rh_meas_corr_enable(rh_meas *m, const rh_sim *s, long every, int nbins, double width);
+void rh_meas_corr_disable(rh_meas *m);
+int rh_meas_corr_enabled(const rh_meas *m);
+const rh_corr *rh_meas_corr(const rh_meas *m);
+long rh_meas_corr_every(const rh_meas *m);
 
 /* Checkpoint support: all accumulators as one opaque, versioned, endian-naive blob (a
  * checkpoint is read back on the machine kind that wrote it).  load refuses a blob of

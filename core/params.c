@@ -36,7 +36,7 @@ void rh_params_default(rh_params *p)
 
 static const char *const mass_names[] = {"disc", "sphere", NULL};
 static const char *const dashpot_names[] = {"plain", "reduced", NULL};
-static const char *const arm_names[] = {"contact", "radius", NULL};
+static const char *const arm_names[] = {"contact", "radius", "granular", NULL};
 static const char *const coulomb_names[] = {"total", "elastic", NULL};
 static const char *const veval_names[] = {"predict", "half", NULL};
 
@@ -67,8 +67,10 @@ static const rh_param_desc table[] = {
      "disc: m = pi R^2 rho; sphere: m = 4/3 pi R^3 rho (LAMMPS `set density`)"},
     {"dashpot", 'e', OFF(dashpot), 0, 1, dashpot_names, RH_PARAM_LIVE, "",
      "plain: -gamma_n v_n (paper, LAMMPS granular); reduced: times m_eff (gran/hooke/history)"},
-    {"arm", 'e', OFF(arm), 0, 1, arm_names, RH_PARAM_LIVE, "",
-     "torque arm: contact point R_i - delta/2 (granular) or R_i (gran/hooke/history)"},
+    {"arm", 'e', OFF(arm), 0, 2, arm_names, RH_PARAM_LIVE, "",
+     "lever of torque and slip: contact (R_i - delta/2, both), radius (R_i, both: "
+     "gran/hooke/history), granular (torque at the contact point, slip with R_i: LAMMPS "
+     "pair granular)"},
     {"coulomb", 'e', OFF(coulomb), 0, 1, coulomb_names, RH_PARAM_LIVE, "",
      "Coulomb cap against the total (damped) normal force or its elastic part"},
     {"veval", 'e', OFF(veval), 0, 1, veval_names, RH_PARAM_LIVE, "",

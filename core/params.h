@@ -13,7 +13,8 @@
  * alternative reproduces one of LAMMPS's conventions so both codes run identical physics. */
 enum rh_mass_model { RH_MASS_DISC = 0, RH_MASS_SPHERE = 1 };      /* pi R^2 rho | 4/3 pi R^3 rho */
 enum rh_dashpot { RH_DASHPOT_PLAIN = 0, RH_DASHPOT_REDUCED = 1 }; /* gamma_n | gamma_n m_eff */
-enum rh_arm { RH_ARM_CONTACT = 0, RH_ARM_RADIUS = 1 };            /* R_i - delta/2 | R_i */
+/* lever of torque and slip: R_i - delta/2 | R_i | torque R_i - delta/2, slip R_i */
+enum rh_arm { RH_ARM_CONTACT = 0, RH_ARM_RADIUS = 1, RH_ARM_GRANULAR = 2 };
 enum rh_coulomb { RH_COULOMB_TOTAL = 0, RH_COULOMB_ELASTIC = 1 }; /* |F_n| incl. dashpot | k_n delta */
 enum rh_veval { RH_VEVAL_PREDICT = 0, RH_VEVAL_HALF = 1 };        /* see integrate.c */
 

@@ -56,6 +56,7 @@ static void wrap(rh_sim *s, long i)
         s->y[i] += L;
         s->x[i] += s->offset;
         s->vx[i] += s->gdot * L;
+        if (s->y[i] >= L) s->y[i] = nextafter(L, 0.0); /* -tiny + L rounded up to L */
     }
     s->x[i] -= L * floor(s->x[i] / L);
     if (s->x[i] >= L) s->x[i] = 0.0;
@@ -129,6 +130,7 @@ int rh_relax(rh_sim *s, int max_iter, double ftol)
     return fire(s, max_iter, ftol, 0.0);
 }
 
+
 /* Forces at the current state (contact + drag), so that the first half kick has f(t). */
 static void initial_forces(rh_sim *s)
 {
@@ -136,7 +138,7 @@ static void initial_forces(rh_sim *s)
     rh_nlist_build(s);
     if (s->vex != s->vx)
         for (long i = 0; i < s->n; i++) s->vex[i] = s->vx[i], s->vey[i] = s->vy[i], s->wex[i] = s->w[i];
-    rh_contact_forces(s);
+    rh_contact_forces_setup(s);
     for (long i = 0; i < s->n; i++) {
         s->fx[i] -= s->p.zeta * (s->vx[i] - s->gdot * s->y[i]);
         s->fy[i] -= s->p.zeta * s->vy[i];

@@ -98,6 +98,9 @@ static inline double rh_le_image(const rh_sim *s, double *dx, double *dy)
 /* contact.c: evaluates contact forces and torques into fx/fy/tq (which it zeroes first)
  * and fills the contact parts of s->obs. */
 void rh_contact_forces(rh_sim *s);
+/* The same at a state set from outside (prepare, set-phi, a given configuration): the
+ * springs are taken as they are, without a step's increment (as LAMMPS's setup). */
+void rh_contact_forces_setup(rh_sim *s);
 
 /* integrate.c */
 int rh_integrate_step(rh_sim *s);
