@@ -1,0 +1,282 @@
+#!/usr/bin/env bash
+# coexistence-hunt.sh: look for the shear rate where the stress switches between two states
+# (jammed and flowing coexisting): there its distribution P(sigma) has two peaks.
+#
+# usage: coexistence-hunt.sh [--socket PATH | --tcp HOST:PORT] [--phi 0.79] [--n 1000]
+#                            [--rates "1e-3 3e-4 1e-4 3e-5"] [--skip-strain 1]
+#                            [--window-strain 5] [--dstrain X] [--bins 40] [--lin]
+#                            [--refine 4] [--rounds 1] [--hist auto|daemon|awk]
+#                            [--param KEY=VALUE]... [--no-prepare] [--out DIR]
+#
+# A new sample (unless --no-prepare), then for each rate of the scan, highest first:
+#   set-rate GDOT; run strain=SKIP; wait; reset-stats       the transient
+#   follow stress dstrain=X --then 'run strain=WINDOW'      the window's stress series
+#   get-hist bins=K log                                     when rheod has it (see --hist)
+# and the series' distribution is measured. Its bimodality is Sarle's coefficient
+#   BC = (g^2 + 1) / (k + 3 (n-1)^2 / ((n-2)(n-3)))
+# with g the sample skewness and k the excess kurtosis (GSL's definitions, as rheod's
+# get-hist): 1/3 for a Gaussian, 5/9 for a uniform distribution, more suggests two peaks.
+# The statistics are of ln(sigma) (samples <= 0 left out and counted) unless --lin: the
+# two states differ by orders of magnitude in stress, and a skewed single peak in sigma
+# must not look bimodal. Then --rounds times: --refine more rates around the most bimodal
+# one, log-spaced between it and its scanned neighbours (half below, half above; a third of
+# a decade past the end of the scan when it is at one), and the ranking again.
+#
+# --hist daemon takes the histogram and BC from rheod's get-hist (its samples: every step
+# of the window), --hist awk computes both here from the streamed series (one record per
+# dstrain), auto (the default) uses get-hist when rheod has it. Both BCs are in scan.tsv
+# whenever both exist.
+#
+# Output in DIR (default coexistence-phiPHI):
+#   scan.tsv              gdot n dropped mean sd skew kurt bc bc_daemon (mean, sd of ln
+#                         sigma unless --lin; bc_daemon nan without get-hist)
+#   series-GDOT.tsv       the stress stream of each rate's window (step time strain gdot
+#                         sxy p n1)
+#   hist-GDOT.tsv         sigma lo hi count density density_ln err: density per unit
+#                         sigma, density_ln per unit ln sigma, err = density/sqrt(count)
+#   best.txt              the most bimodal rate and its statistics
+#   coexistence.gp, coexistence.png   P(sigma) at the most bimodal rate (its scanned
+#                         neighbours faint), its stress-strain series, and BC(gdot)
+set -euo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+
+PHI=0.79
+N=1000
+RATES="1e-3 3e-4 1e-4 3e-5"
+SKIP=1
+WINDOW=5
+DSTRAIN=
+BINS=40
+MODE=log
+REFINE=4
+ROUNDS=1
+HIST=auto
+PREPARE=1
+PARAMS=()
+OUT=
+
+while [ $# -gt 0 ]; do
+    common_option "$@"
+    if [ "$SHIFT" -gt 0 ]; then
+        shift "$SHIFT"
+        continue
+    fi
+    case $1 in
+    --no-prepare | --lin)
+        [ "$1" = --lin ] && MODE=lin || PREPARE=0
+        shift
+        continue
+        ;;
+    -h | --help) usage ;;
+    esac
+    [ $# -ge 2 ] || die "$1 needs a value (--help for usage)"
+    case $1 in
+    --phi) PHI=$2 ;;
+    --n) N=$2 ;;
+    --rates) RATES=$2 ;;
+    --skip-strain) SKIP=$2 ;;
+    --window-strain) WINDOW=$2 ;;
+    --dstrain) DSTRAIN=$2 ;;
+    --bins) BINS=$2 ;;
+    --refine) REFINE=$2 ;;
+    --rounds) ROUNDS=$2 ;;
+    --hist) HIST=$2 ;;
+    --param) PARAMS+=("$2") ;;
+    --out) OUT=$2 ;;
+    *) die "unknown option $1 (--help for usage)" ;;
+    esac
+    shift 2
+done
+case $HIST in auto | daemon | awk) ;; *) die "--hist is auto, daemon or awk, not $HIST" ;; esac
+OUT=${OUT:-coexistence-phi$PHI}
+DSTRAIN=${DSTRAIN:-$(awk -v w="$WINDOW" 'BEGIN { printf "%.6g", w / 2000 }')}
+mkdir -p "$OUT"
+
+connect
+if [ "$HIST" != awk ]; then
+    if ctl_try help get-hist > /dev/null 2>&1; then
+        HIST=daemon
+    elif [ "$HIST" = daemon ]; then
+        die "rheod has no get-hist (use --hist awk)"
+    else
+        HIST=awk
+        say "rheod has no get-hist: histograms and BC computed here"
+    fi
+fi
+setup_sample
+say "phi=$PHI n=$N: window $WINDOW strain, a record every $DSTRAIN, $BINS $MODE bins ($HIST)"
+
+# Moments, Sarle's BC and the histogram of the sxy column of a series file, given twice
+# (pass 1: count, mean, range; pass 2: central moments, bin counts). Prints "n=..
+# dropped=.. mean=.. sd=.. skew=.. kurt=.. bc=.." and writes the histogram to file hist.
+ANALYSE='
+    function end_pass1() {
+        mean = n ? sum / n : 0
+        if (hi == lo) hi = lo + 1e-12
+        w = (hi - lo) / bins
+    }
+    FNR == 1 {
+        if (NR == 1) for (i = 1; i <= NF; i++) col[$i] = i
+        else end_pass1()
+        pass++
+        next
+    }
+    {
+        s = $col["sxy"] + 0
+        if (mode == "log") {
+            if (!(s > 0)) { dropped += (pass == 1); next }
+            x = log(s)
+        } else x = s
+        if (x != x) { dropped += (pass == 1); next }    # nan
+    }
+    pass == 1 {
+        n++; sum += x
+        if (n == 1 || x < lo) lo = x
+        if (n == 1 || x > hi) hi = x
+        next
+    }
+    {
+        d = x - mean; m2 += d * d; m3 += d * d * d; m4 += d * d * d * d
+        b = int((x - lo) / w); if (b >= bins) b = bins - 1
+        count[b]++
+    }
+    END {
+        if (n < 4) {
+            printf "n=%d dropped=%d mean=nan sd=nan skew=nan kurt=nan bc=nan\n", n, dropped
+            exit
+        }
+        sd = sqrt(m2 / (n - 1))
+        skew = (m3 / n) / (sd * sd * sd)
+        kurt = (m4 / n) / (sd * sd * sd * sd) - 3
+        bc = (skew * skew + 1) / (kurt + 3 * (n - 1) * (n - 1) / ((n - 2) * (n - 3)))
+        printf "n=%d dropped=%d mean=%.8g sd=%.8g skew=%.6g kurt=%.6g bc=%.6g\n",
+            n, dropped, mean, sd, skew, kurt, bc
+        print "sigma\tlo\thi\tcount\tdensity\tdensity_ln\terr" > hist
+        for (b = 0; b < bins; b++) {
+            a = lo + b * w; z = a + w; c = count[b] + 0
+            if (mode == "log") { sa = exp(a); sz = exp(z); mid = exp((a + z) / 2) }
+            else { sa = a; sz = z; mid = (a + z) / 2 }
+            dens = c / (n * (sz - sa))
+            dln = (mode == "log") ? c / (n * w) : ((mid > 0) ? dens * mid : 0)
+            printf "%.8g\t%.8g\t%.8g\t%d\t%.8g\t%.8g\t%.8g\n",
+                mid, sa, sz, c, dens, dln, (c > 0 ? dens / sqrt(c) : 0) > hist
+        }
+    }'
+
+# daemon_hist GDOT: get-hist's table as hist-GDOT.tsv (same columns), its BC on stdout.
+daemon_hist() {
+    local reply
+    reply=$(ctl get-hist bins="$BINS" $([ "$MODE" = log ] && echo log))
+    printf '%s\n' "$reply" | awk -v out="$OUT/hist-$1.tsv" -v mode="$MODE" '
+        NR == 1 {
+            for (i = 2; i <= NF; i++) {
+                e = index($i, "="); if (e > 1) v[substr($i, 1, e - 1)] = substr($i, e + 1)
+            }
+            nc = split(v["cols"], cn, ",")
+            for (i = 1; i <= nc; i++) c[cn[i]] = i
+            xc = ("centre" in c) ? c["centre"] : ("center" in c) ? c["center"] : 1
+            dc = ("density" in c) ? c["density"] : 2
+            print "sigma\tlo\thi\tcount\tdensity\tdensity_ln\terr" > out
+            print ("bc" in v) ? v["bc"] : "nan"
+            next
+        }
+        {
+            x = $xc; d = $dc
+            lo = ("lo" in c) ? $c["lo"] : "nan"; hi = ("hi" in c) ? $c["hi"] : "nan"
+            cnt = ("count" in c) ? $c["count"] : "nan"; err = ("err" in c) ? $c["err"] : "nan"
+            printf "%s\t%s\t%s\t%s\t%s\t%.8g\t%s\n", x, lo, hi, cnt, d, d * x, err > out
+        }'
+}
+
+printf 'gdot\tn\tdropped\tmean\tsd\tskew\tkurt\tbc\tbc_daemon\n' > "$OUT/scan.tsv"
+# measure GDOT: one rate of the scan, a row of scan.tsv.
+measure() {
+    local g=$1 series=$OUT/series-$1.tsv stats bcd=nan
+    ctl set-rate "$g" > /dev/null
+    run_wait strain="$SKIP"
+    ctl reset-stats > /dev/null
+    "$RHEOCTL" "${CONN[@]}" follow stress dstrain="$DSTRAIN" --then "run strain=$WINDOW" \
+        --until-event finished,stopped,unstable > "$series" 2> "$OUT/events.log" ||
+        die "gdot=$g: recording failed: $(tail -n 3 "$OUT/events.log")"
+    grep -q '^event finished' "$OUT/events.log" ||
+        die "gdot=$g: window did not finish: $(grep '^event' "$OUT/events.log" | tail -n 1)"
+    stats=$(awk -v mode="$MODE" -v bins="$BINS" -v hist="$OUT/hist-$g.tsv" "$ANALYSE" \
+        "$series" "$series")
+    [ "$HIST" != daemon ] || bcd=$(daemon_hist "$g")
+    printf '%s\n' "$g $stats bc_daemon=$bcd" | awk -v OFS='\t' '{
+        for (i = 2; i <= NF; i++) { e = index($i, "="); v[substr($i, 1, e - 1)] = substr($i, e + 1) }
+        print $1, v["n"], v["dropped"], v["mean"], v["sd"], v["skew"], v["kurt"], v["bc"], v["bc_daemon"]
+    }' >> "$OUT/scan.tsv"
+    say "gdot=$g: $stats$([ "$bcd" = nan ] || echo " bc_daemon=$bcd")"
+}
+
+# The rate with the largest BC (the daemon's when there is one), and its neighbours in the
+# scan: "best lower upper" (lower/upper "-" at the ends of the scan).
+best_rate() {
+    tail -n +2 "$OUT/scan.tsv" | sort -g -k1,1 | awk -v use="$HIST" '
+        { g[NR] = $1; b[NR] = (use == "daemon" && $9 != "nan") ? $9 : $8 }
+        END {
+            k = 0
+            for (i = 1; i <= NR; i++) if (b[i] == b[i] && (k == 0 || b[i] + 0 > b[k] + 0)) k = i
+            if (k == 0) exit 1
+            print g[k], (k > 1 ? g[k - 1] : "-"), (k < NR ? g[k + 1] : "-")
+        }'
+}
+
+for g in $(rates_down "$RATES"); do measure "$g"; done
+for ((round = 1; round <= ROUNDS && REFINE > 0; round++)); do
+    read -r best lower upper <<< "$(best_rate)" || die "no rate with a usable distribution"
+    [ "$lower" != - ] || lower=$(awk -v g="$best" 'BEGIN { print g / 2.15443469 }')
+    [ "$upper" != - ] || upper=$(awk -v g="$best" 'BEGIN { print g * 2.15443469 }')
+    # Half the new rates below the best, half above, log-spaced, endpoints left out.
+    new=$(awk -v a="$lower" -v m="$best" -v b="$upper" -v k="$REFINE" 'BEGIN {
+        k1 = int(k / 2); k2 = k - k1
+        for (j = 1; j <= k1; j++) printf "%.4g ", a * exp(log(m / a) * j / (k1 + 1))
+        for (j = 1; j <= k2; j++) printf "%.4g ", m * exp(log(b / m) * j / (k2 + 1)) }')
+    say "round $round: most bimodal so far gdot=$best; refining between $lower and $upper: $new"
+    for g in $(rates_down "$new"); do
+        grep -q "^$g	" "$OUT/scan.tsv" || measure "$g"
+    done
+done
+read -r best lower upper <<< "$(best_rate)" || die "no rate with a usable distribution"
+awk -v g="$best" -F'\t' 'NR == 1 { for (i = 1; i <= NF; i++) h[i] = $i; next }
+    $1 == g { for (i = 1; i <= NF; i++) printf "%s=%s%s", h[i], $i, (i < NF ? " " : "\n") }' \
+    "$OUT/scan.tsv" > "$OUT/best.txt"
+say "most bimodal: $(cat "$OUT/best.txt")"
+
+GP=$OUT/coexistence.gp
+colnum() { head -n 1 "$1" | tr '\t' '\n' | grep -nx "$2" | cut -d: -f1; }
+SER=$OUT/series-$best.tsv
+XCOL=$(colnum "$SER" strain)
+YCOL=$(colnum "$SER" sxy)
+BCCOL=$([ "$HIST" = daemon ] && echo 9 || echo 8)
+{
+    echo "# Stress distributions near coexistence (phi=$PHI, N=$N): gnuplot $GP"
+    png_terminal 1500 480
+    echo "set output '$OUT/coexistence.png'"
+    echo "set datafile separator tab"
+    echo "set multiplot layout 1,3 title 'rheod, {/Symbol f} = $PHI, N = $N: most bimodal at {/Symbol g}dot = $best'"
+    echo "set xlabel 'shear stress {/Symbol s}'"
+    [ "$MODE" = log ] && echo "set logscale x; set format x '10^{%T}'; set ylabel 'P(ln {/Symbol s})'" ||
+        echo "set ylabel 'P({/Symbol s})'"
+    ycol=$([ "$MODE" = log ] && echo 6 || echo 5)
+    printf "plot '%s' skip 1 using 1:%s with histeps lw 2 lc rgb '#d62728' title '{/Symbol g}dot = %s'" \
+        "$OUT/hist-$best.tsv" "$ycol" "$best"
+    for nb in $lower $upper; do
+        [ "$nb" != - ] || continue
+        printf ", \\\\\n     '%s' skip 1 using 1:%s with histeps lc rgb '#aaaaaa' title '%s'" \
+            "$OUT/hist-$nb.tsv" "$ycol" "$nb"
+    done
+    echo
+    echo "unset logscale; set format x '%g'"
+    echo "set xlabel 'strain {/Symbol g}'; set ylabel 'shear stress {/Symbol s}'"
+    [ "$MODE" = log ] && echo "set logscale y; set format y '10^{%T}'"
+    echo "plot '$SER' skip 1 using $XCOL:$YCOL with lines lc rgb '#1f77b4' notitle"
+    echo "unset logscale; set format y '%g'; set logscale x; set format x '10^{%T}'"
+    echo "set xlabel 'shear rate {/Symbol g}dot'; set ylabel 'bimodality coefficient BC'"
+    echo "set arrow from graph 0, first 5./9 to graph 1, first 5./9 nohead dt 2 lc rgb '#888888'"
+    echo "plot '< tail -n +2 $OUT/scan.tsv | sort -g' using 1:$BCCOL with linespoints pt 7 lc rgb '#2ca02c' title 'BC (5/9 dashed)'"
+    echo "unset multiplot"
+} > "$GP"
+plot "$GP"
+say "wrote $OUT/scan.tsv$([ -f "$OUT/coexistence.png" ] && echo " and $OUT/coexistence.png")"
