@@ -170,3 +170,41 @@ int rh_integrate_step(rh_sim *s)
     }
     return 0;
 }
+
+/* Observables of the present state outside a step (after prepare, set-phi, a given
+ * configuration, a load): the contact parts are those rh_contact_forces_setup() left. */
+void rh_obs_refresh(rh_sim *s)
+{
+    const double L = s->L, gdot = s->gdot, inv_a = 1.0 / (L * L);
+    double kxx = 0, kyy = 0, kxy = 0, er = 0, u2 = 0, ddrag = 0;
+    for (long i = 0; i < s->n; i++) {
+        const double ux = s->vx[i] - gdot * s->y[i], uy = s->vy[i];
+        kxx += s->mass[i] * ux * ux;
+        kyy += s->mass[i] * uy * uy;
+        kxy += s->mass[i] * ux * uy;
+        u2 += ux * ux + uy * uy;
+        if (s->p.mu > 0.0) er += s->w[i] * s->w[i] / s->iinv[i];
+    }
+    ddrag = s->p.zeta * u2;
+    rh_obs *o = &s->obs;
+    const double wyx = o->pyx * L * L;
+    o->pxx += kxx * inv_a;
+    o->pyy += kyy * inv_a;
+    o->pxy += kxy * inv_a;
+    o->pyx += kxy * inv_a;
+    o->sxy = -o->pxy;
+    o->p = 0.5 * (o->pxx + o->pyy);
+    o->n1 = -(o->pxx - o->pyy);
+    o->ekin = 0.5 * (kxx + kyy);
+    o->erot = 0.5 * er;
+    o->etot = o->ekin + o->erot + o->eel;
+    o->diss_drag = ddrag;
+    o->diss_fric = 0.0; /* no step was made */
+    o->power = -gdot * (kxy + wyx);
+    o->dv2 = s->n ? u2 / (double)s->n : 0.0;
+    o->step = s->step;
+    o->time = s->time;
+    o->strain = s->strain;
+    o->gdot = gdot;
+    o->offset = s->offset;
+}

@@ -95,7 +95,9 @@ static int carry_gather(rh_sim *s)
     rh_nlist *nl = &s->nl;
     long n = s->n, cnt = 0;
     memset(nl->carry_start, 0, ((size_t)n + 2) * sizeof(long));
-    if (!nl->hx || nl->nbuild == 0) return 0;
+    /* also when a rebuild is forced (nbuild = 0: set-phi, a new skin): the list is still the
+     * last one built (start[] is all zeros before the first build), its springs are live */
+    if (!nl->hx) return 0;
     for (long i = 0; i < n; i++)
         for (long k = nl->start[i]; k < nl->start[i + 1]; k++)
             if (nl->hx[k] != 0.0 || nl->hy[k] != 0.0) {

@@ -95,7 +95,7 @@ const rh_param_desc *rh_params_find(const char *name)
 static int parse_double(const char *s, double *out)
 {
     char *end;
-    if (!*s || *s == ' ') return RH_EINVAL;
+    if (!*s || *s == ' ' || *s == '\t') return RH_EINVAL;
     errno = 0;
     double v = strtod(s, &end);
     if (*end || errno == ERANGE || !isfinite(v)) return RH_EINVAL;
@@ -139,7 +139,7 @@ int rh_params_set(rh_params *p, const char *key, const char *value, char *why, s
         return RH_EINVAL;
     }
     if (!(v >= d->min && v <= d->max)) {
-        snprintf(why, whylen, "%s=%.17g outside [%.17g, %.17g]", d->name, v, d->min, d->max);
+        snprintf(why, whylen, "%s=%.17g outside [%g, %g]", d->name, v, d->min, d->max);
         return RH_ERANGE;
     }
     if (d->type == 'l')
@@ -172,7 +172,7 @@ int rh_params_check(const rh_params *p, char *why, size_t whylen)
                    : d->type == 'l' ? (double)*(const long *)base
                                     : (double)*(const int *)base;
         if (!(v >= d->min && v <= d->max)) {
-            snprintf(why, whylen, "%s=%.17g outside [%.17g, %.17g]", d->name, v, d->min, d->max);
+            snprintf(why, whylen, "%s=%.17g outside [%g, %g]", d->name, v, d->min, d->max);
             return RH_ERANGE;
         }
     }

@@ -143,6 +143,7 @@ static void initial_forces(rh_sim *s)
         s->fx[i] -= s->p.zeta * (s->vx[i] - s->gdot * s->y[i]);
         s->fy[i] -= s->p.zeta * s->vy[i];
     }
+    rh_obs_refresh(s);
 }
 
 static void set_masses(rh_sim *s, long i, double r)

@@ -282,10 +282,12 @@ int rh_sim_prog_step(rh_sim *s)
     if (g->kind == RH_PROG_RAMP) {
         double f = prog_progress(s);
         if (f > 1.0) f = 1.0;
-        /* a ramp moves the rate by tiny steps: only the imposed flow changes (the
-         * particles' lab velocities follow through the drag), which costs nothing */
-        s->gdot = g->logramp ? g->from * pow(g->to / g->from, f)
-                             : g->from + (g->to - g->from) * f;
+        /* the particles keep their velocities relative to the flow, as on set-rate: a
+         * fast ramp would otherwise leave them off the flow by up to dgdot L */
+        double rate = g->logramp ? g->from * pow(g->to / g->from, f)
+                                 : g->from + (g->to - g->from) * f;
+        char why[64];
+        if (rate != s->gdot) rh_sim_set_rate(s, rate, why, sizeof why);
     }
     int rc = rh_sim_step(s);
     if (rc < 0) return rc;
@@ -293,7 +295,10 @@ int rh_sim_prog_step(rh_sim *s)
         /* steps are counted exactly; strain and time end on the first step reaching them */
         double f = prog_progress(s);
         if (f >= 1.0 - 1e-12) {
-            if (g->kind == RH_PROG_RAMP) s->gdot = g->to;
+            if (g->kind == RH_PROG_RAMP && s->gdot != g->to) {
+                char why[64];
+                rh_sim_set_rate(s, g->to, why, sizeof why);
+            }
             rh_sim_prog_stop(s);
             return 1;
         }

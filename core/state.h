@@ -103,6 +103,7 @@ void rh_contact_forces(rh_sim *s);
 void rh_contact_forces_setup(rh_sim *s);
 
 /* integrate.c */
+void rh_obs_refresh(rh_sim *s);
 int rh_integrate_step(rh_sim *s);
 
 /* prepare.c */

@@ -1,0 +1,237 @@
+/* Commands that drive the sample: the shear rate, programmes (run, ramp-shear) and their
+ * control (pause, resume, stop, wait). */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "commands.h"
+#include "error.h"
+
+/* Limits of a programme's length (the core only asks for a positive finite one). */
+#define MAX_STEPS  1e15
+#define MAX_STRAIN 1e9
+#define MAX_TIME   1e12
+
+static const char *const k_length[] = {"strain", "steps", "time", NULL};
+static const char *const until_names[] = {"steps", "strain", "time", "forever"};
+
+/* Fills g->until and g->amount from strain=, steps= or time= (exactly one). */
+static int parse_length(rhd_call *c, rh_prog *g, int forever, const char *usage)
+{
+    int which;
+    int rc = rhd_one_key(c, k_length, &which);
+    if (rc < 0) return rc;
+    if ((which < 0) == !forever) {
+        snprintf(c->why, sizeof c->why, "usage: %s", usage);
+        return RH_EINVAL;
+    }
+    if (forever) {
+        g->until = RH_UNTIL_EVER;
+        return 0;
+    }
+    double v = 0;
+    long n = 0;
+    switch (which) {
+    case 0:
+        g->until = RH_UNTIL_STRAIN;
+        rc = rhd_key_positive(c, "strain", MAX_STRAIN, &v, NULL);
+        break;
+    case 1:
+        g->until = RH_UNTIL_STEPS;
+        rc = rhd_key_count(c, "steps", 1, MAX_STEPS, &n, NULL);
+        v = (double)n;
+        break;
+    default:
+        g->until = RH_UNTIL_TIME;
+        rc = rhd_key_positive(c, "time", MAX_TIME, &v, NULL);
+    }
+    g->amount = v;
+    return rc;
+}
+
+static int refuse_unstable(rhd_call *c)
+{
+    snprintf(c->why, sizeof c->why,
+             "the sample is unstable (%s): change something first (set-param dt=..., "
+             "set-rate, prepare)",
+             c->e->trouble);
+    return RH_ESTATE;
+}
+
+static void kv_prog(rhd_call *c, const rh_prog *g)
+{
+    proto_kv_str(c->out, "until", until_names[g->until]);
+    proto_kv_double(c->out, "amount", g->until == RH_UNTIL_EVER ? 0.0 : g->amount);
+}
+
+int rhd_cmd_set_rate(rhd_call *c)
+{
+    rhd_engine *e = c->e;
+    double v;
+    int rc = rhd_arg_double(c, 0, "gdot", -HUGE_VAL, HUGE_VAL, &v);
+    if (rc < 0) return rc;
+    if (e->prog_active && rh_sim_prog(e->sim)->kind == RH_PROG_RAMP) {
+        snprintf(c->why, sizeof c->why, "a ramp sets the rate: stop it first");
+        return RH_EBUSY;
+    }
+    if ((rc = rh_sim_set_rate(e->sim, v, c->why, sizeof c->why)) < 0) return rc;
+    rhd_engine_changed(e, "set-rate", 0);
+    proto_ok_begin(c->out);
+    proto_kv_double(c->out, "gdot", v);
+    proto_kv_long(c->out, "reset", 1);
+    return rhd_ok_end(c);
+}
+
+int rhd_cmd_ramp_shear(rhd_call *c)
+{
+    rhd_engine *e = c->e;
+    const char *usage = "ramp-shear FROM TO strain=S|steps=K|time=T [lin|log]";
+    rh_prog g;
+    memset(&g, 0, sizeof g);
+    g.kind = RH_PROG_RAMP;
+    int rc = rhd_arg_double(c, 0, "from", -HUGE_VAL, HUGE_VAL, &g.from);
+    if (rc == 0) rc = rhd_arg_double(c, 1, "to", -HUGE_VAL, HUGE_VAL, &g.to);
+    if (rc < 0) return rc;
+    if (c->req->argc == 3) {
+        const char *mode = c->req->argv[2];
+        if (strcmp(mode, "log") != 0 && strcmp(mode, "lin") != 0) {
+            snprintf(c->why, sizeof c->why, "'%.40s' is neither lin nor log (usage: %s)", mode,
+                     usage);
+            return RH_EINVAL;
+        }
+        g.logramp = strcmp(mode, "log") == 0;
+    }
+    if ((rc = parse_length(c, &g, 0, usage)) < 0) return rc;
+    if (e->unstable) return refuse_unstable(c);
+    int replaced = e->prog_active;
+    if ((rc = rh_sim_prog_start(e->sim, &g, c->why, sizeof c->why)) < 0) return rc;
+    rhd_engine_prog_started(e);
+    rhd_engine_reset_stats(e);
+    proto_ok_begin(c->out);
+    proto_kv_str(c->out, "prog", "ramp");
+    proto_kv_double(c->out, "from", g.from);
+    proto_kv_double(c->out, "to", g.to);
+    proto_kv_str(c->out, "mode", g.logramp ? "log" : "lin");
+    kv_prog(c, &g);
+    proto_kv_long(c->out, "replaced", replaced);
+    proto_kv_long(c->out, "reset", 1);
+    return rhd_ok_end(c);
+}
+
+int rhd_cmd_run(rhd_call *c)
+{
+    rhd_engine *e = c->e;
+    const char *usage = "run strain=S|steps=K|time=T|forever";
+    int forever = 0;
+    if (c->req->argc == 1) {
+        if (strcmp(c->req->argv[0], "forever") != 0) {
+            snprintf(c->why, sizeof c->why, "'%.40s' is not forever (usage: %s)", c->req->argv[0],
+                     usage);
+            return RH_EINVAL;
+        }
+        forever = 1;
+    }
+    rh_prog g;
+    memset(&g, 0, sizeof g);
+    g.kind = RH_PROG_RUN;
+    int rc = parse_length(c, &g, forever, usage);
+    if (rc < 0) return rc;
+    if (e->unstable) return refuse_unstable(c);
+    rh_view v;
+    rh_sim_view(e->sim, &v);
+    if (g.until == RH_UNTIL_STRAIN && v.gdot == 0.0) {
+        snprintf(c->why, sizeof c->why, "the shear rate is 0: a run of strain= would never end");
+        return RH_ESTATE;
+    }
+    int replaced = e->prog_active;
+    if ((rc = rh_sim_prog_start(e->sim, &g, c->why, sizeof c->why)) < 0) return rc;
+    rhd_engine_prog_started(e);
+    proto_ok_begin(c->out);
+    proto_kv_str(c->out, "prog", "run");
+    kv_prog(c, &g);
+    proto_kv_double(c->out, "gdot", v.gdot);
+    proto_kv_long(c->out, "replaced", replaced);
+    proto_kv_long(c->out, "reset", 0);
+    return rhd_ok_end(c);
+}
+
+int rhd_cmd_pause(rhd_call *c)
+{
+    if (!c->e->prog_active) {
+        snprintf(c->why, sizeof c->why, "no programme to pause");
+        return RH_ESTATE;
+    }
+    c->e->paused = 1;
+    proto_ok_begin(c->out);
+    proto_kv_str(c->out, "state", rhd_state_name(rhd_engine_state(c->e)));
+    return rhd_ok_end(c);
+}
+
+int rhd_cmd_resume(rhd_call *c)
+{
+    if (!c->e->prog_active) {
+        snprintf(c->why, sizeof c->why, "no programme to resume");
+        return RH_ESTATE;
+    }
+    if (c->e->unstable) return refuse_unstable(c);
+    c->e->paused = 0;
+    proto_ok_begin(c->out);
+    proto_kv_str(c->out, "state", rhd_state_name(rhd_engine_state(c->e)));
+    return rhd_ok_end(c);
+}
+
+int rhd_cmd_stop(rhd_call *c)
+{
+    int stopped = rhd_engine_prog_end(c->e, "stop");
+    proto_ok_begin(c->out);
+    proto_kv_long(c->out, "stopped", stopped);
+    proto_kv_str(c->out, "state", rhd_state_name(rhd_engine_state(c->e)));
+    return rhd_ok_end(c);
+}
+
+static void wait_reply(rhd_engine *e, proto_out *o, int finished)
+{
+    proto_ok_begin(o);
+    proto_kv_long(o, "finished", finished);
+    proto_kv_double(o, "time", rhd_engine_time(e));
+    proto_kv_double(o, "strain", rhd_engine_strain(e));
+    proto_kv_long(o, "step", rhd_engine_step(e));
+    proto_end(o);
+}
+
+int rhd_cmd_wait(rhd_call *c)
+{
+    rhd_engine *e = c->e;
+    if (!e->prog_active) {
+        wait_reply(e, c->out, 1);
+        return 0;
+    }
+    if (e->unstable) {
+        snprintf(c->why, sizeof c->why, "the sample is unstable: %s", e->trouble);
+        return RH_EUNSTABLE;
+    }
+    if (e->paused) {
+        snprintf(c->why, sizeof c->why, "the programme is paused: resume it first");
+        return RH_ESTATE;
+    }
+    c->peer->waiting = 1;
+    c->deferred = 1;
+    return 0;
+}
+
+void rhd_answer_waits(rhd_engine *e, int finished, int unstable)
+{
+    for (rhd_peer *p = e->peers; p; p = p->next) {
+        if (!p->waiting) continue;
+        char buf[1024];
+        proto_out o;
+        proto_out_init_fixed(&o, buf, sizeof buf);
+        if (unstable)
+            proto_err(&o, rh_err_word(RH_EUNSTABLE), "the sample became unstable at step %ld: %s",
+                      rhd_engine_step(e), e->trouble);
+        else
+            wait_reply(e, &o, finished);
+        rhd_engine_send(e, p->id, RHD_OUT_REPLY, o.buf, o.len);
+        p->waiting = 0;
+    }
+}

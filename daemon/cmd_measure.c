@@ -1,0 +1,152 @@
+/* Commands that report what the sample does: statistics since the last reset, the
+ * instantaneous values, and the data streams. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "commands.h"
+#include "error.h"
+#include "streams.h"
+
+static void kv_est(proto_out *o, const char *key, const rh_estimate *est)
+{
+    char err_key[64];
+    snprintf(err_key, sizeof err_key, "%s_err", key);
+    proto_kv_double(o, key, est->mean);
+    proto_kv_double(o, err_key, est->err);
+}
+
+int rhd_cmd_get_stress(rhd_call *c)
+{
+    rhd_engine *e = c->e;
+    rh_stress_report r;
+    rh_meas_stress(e->meas, e->sim, &r);
+    const rh_obs *ob = rh_sim_obs(e->sim);
+    int now = rhd_engine_obs_valid(e);
+    proto_out *o = c->out;
+    proto_ok_begin(o);
+    kv_est(o, "sxy", &r.sxy);
+    kv_est(o, "p", &r.p);
+    proto_kv_double(o, "eta", r.eta);
+    proto_kv_double(o, "eta_err", r.eta_err);
+    kv_est(o, "mu_eff", &r.mu_eff);
+    proto_kv_long(o, "samples", r.samples);
+    /* the window is taken here: rh_meas's own reads a stale rh_sim_obs() after prepare */
+    proto_kv_double(o, "strain", rhd_engine_strain(e) - e->stats_strain0);
+    proto_kv_double(o, "sxy_now", now ? ob->sxy : NAN);
+    proto_kv_double(o, "p_now", now ? ob->p : NAN);
+    proto_kv_double(o, "n1_now", now ? ob->n1 : NAN);
+    kv_est(o, "n1", &r.n1);
+    kv_est(o, "rate", &r.rate);
+    proto_kv_long(o, "block", r.sxy.block);
+    proto_kv_long(o, "reliable", r.sxy.reliable);
+    proto_kv_long(o, "steady", r.steady);
+    proto_kv_double(o, "drift", r.drift);
+    proto_kv_double(o, "drift_err", r.drift_err);
+    return rhd_ok_end(c);
+}
+
+int rhd_cmd_get_energy(rhd_call *c)
+{
+    rhd_engine *e = c->e;
+    rh_energy_report r;
+    rh_meas_energy(e->meas, e->sim, &r);
+    int now = rhd_engine_obs_valid(e);
+    proto_out *o = c->out;
+    proto_ok_begin(o);
+    proto_kv_double(o, "ekin", now ? r.ekin : NAN);
+    proto_kv_double(o, "erot", now ? r.erot : NAN);
+    proto_kv_double(o, "eel", now ? r.eel : NAN);
+    proto_kv_double(o, "etot", now ? r.etot : NAN);
+    kv_est(o, "power", &r.power);
+    kv_est(o, "diss_drag", &r.diss_drag);
+    kv_est(o, "diss_dashpot", &r.diss_dashpot);
+    kv_est(o, "diss_fric", &r.diss_fric);
+    proto_kv_long(o, "samples", r.samples);
+    kv_est(o, "z", &r.z);
+    kv_est(o, "frac_slide", &r.frac_slide);
+    kv_est(o, "dv2", &r.dv2);
+    proto_kv_double(o, "eta_diss", r.eta_diss);
+    proto_kv_double(o, "budget", r.budget);
+    return rhd_ok_end(c);
+}
+
+int rhd_cmd_reset_stats(rhd_call *c)
+{
+    rhd_engine_reset_stats(c->e);
+    proto_ok_begin(c->out);
+    proto_kv_long(c->out, "reset", 1);
+    return rhd_ok_end(c);
+}
+
+static int no_stream(rhd_call *c, const char *name)
+{
+    char list[128] = "";
+    for (const rhd_stream *st = rhd_streams(); st->name; st++) {
+        strncat(list, " ", sizeof list - strlen(list) - 1);
+        strncat(list, st->name, sizeof list - strlen(list) - 1);
+    }
+    snprintf(c->why, sizeof c->why, "no stream '%.40s' (streams:%s)", name, list);
+    return RH_EINVAL;
+}
+
+int rhd_cmd_subscribe(rhd_call *c)
+{
+    static const char *const k_sub[] = {"every", "dstrain", NULL};
+    rhd_engine *e = c->e;
+    rhd_peer *p = c->peer;
+    const char *name = c->req->argv[0];
+    int k = rhd_stream_find(name);
+    if (k < 0) return no_stream(c, name);
+    int which;
+    int rc = rhd_one_key(c, k_sub, &which);
+    if (rc < 0) return rc;
+    long every = 0;
+    double dstrain = 0;
+    if (which < 0) {
+        snprintf(c->why, sizeof c->why, "usage: subscribe STREAM every=K|dstrain=X");
+        return RH_EINVAL;
+    }
+    if (which == 0)
+        rc = rhd_key_count(c, "every", 1, 1e9, &every, NULL);
+    else
+        rc = rhd_key_positive(c, "dstrain", 1e9, &dstrain, NULL);
+    if (rc < 0) return rc;
+    rhd_sub *s = &p->sub[k];
+    if (!s->on) {
+        p->nsubs++;
+        e->nsubs++;
+    }
+    s->on = 1;
+    s->every = every;
+    s->dstrain = dstrain;
+    s->last_strain = rhd_engine_strain(e);
+    s->dropped = 0;
+    proto_ok_begin(c->out);
+    proto_kv_str(c->out, "stream", rhd_streams()[k].name);
+    if (every)
+        proto_kv_long(c->out, "every", every);
+    else
+        proto_kv_double(c->out, "dstrain", dstrain);
+    return rhd_ok_end(c);
+}
+
+int rhd_cmd_unsubscribe(rhd_call *c)
+{
+    rhd_engine *e = c->e;
+    rhd_peer *p = c->peer;
+    int only = -1;
+    if (c->req->argc == 1 && (only = rhd_stream_find(c->req->argv[0])) < 0)
+        return no_stream(c, c->req->argv[0]);
+    long n = 0;
+    for (int k = 0; k < RHD_MAX_STREAMS; k++) {
+        if ((only >= 0 && k != only) || !p->sub[k].on) continue;
+        p->sub[k].on = 0;
+        p->nsubs--;
+        e->nsubs--;
+        n++;
+    }
+    proto_ok_begin(c->out);
+    proto_kv_long(c->out, "unsubscribed", n);
+    return rhd_ok_end(c);
+}

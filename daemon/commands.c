@@ -1,0 +1,276 @@
+/* The command table, the dispatcher and the small helpers every handler uses. */
+#include "commands.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "error.h"
+
+const char *const RHD_ANY_KEY[] = {"*", NULL};
+
+static const char *const k_length[] = {"strain", "steps", "time", NULL};
+static const char *const k_sub[] = {"every", "dstrain", NULL};
+
+/* clang-format off */
+static const rhd_cmd table[] = {
+    /* session */
+    {"help", 0, 1, NULL, 0, rhd_cmd_help, "[COMMAND]",
+     "list the commands, or describe one"},
+    {"quit", 0, 0, NULL, 0, rhd_cmd_quit, "",
+     "close this connection (the daemon goes on)"},
+    {"shutdown", 0, 0, NULL, 0, rhd_cmd_shutdown, "",
+     "stop the daemon after this step, as on SIGTERM"},
+    /* the sample */
+    {"status", 0, 0, NULL, 0, rhd_cmd_status, "",
+     "state of the sample, the programme and the connections"},
+    {"set-n", 1, 1, NULL, 0, rhd_cmd_set_n, "N",
+     "number of disks; the sample becomes empty until the next prepare"},
+    {"set-phi", 1, 1, NULL, 0, rhd_cmd_set_phi, "PHI",
+     "area fraction; a prepared sample is rescaled and relaxed in place"},
+    {"set-param", 0, 0, RHD_ANY_KEY, 0, rhd_cmd_set_param, "KEY=VALUE ...",
+     "set model parameters, all or none"},
+    {"get-param", 0, PROTO_MAX_WORDS - 1, NULL, 0, rhd_cmd_get_param, "[KEY ...]",
+     "model parameters (all, or the ones named)"},
+    {"prepare", 0, 0, NULL, 0, rhd_cmd_prepare, "",
+     "make a new random configuration from the seed at the current phi"},
+    /* driving */
+    {"set-rate", 1, 1, NULL, 0, rhd_cmd_set_rate, "GDOT",
+     "shear rate of the driving (takes effect at the next step)"},
+    {"ramp-shear", 2, 3, k_length, RHD_CMD_SAMPLE, rhd_cmd_ramp_shear,
+     "FROM TO strain=S|steps=K|time=T [lin|log]",
+     "start a programme that ramps the rate from FROM to TO"},
+    {"run", 0, 1, k_length, RHD_CMD_SAMPLE, rhd_cmd_run, "strain=S|steps=K|time=T|forever",
+     "start a programme at the current rate"},
+    {"pause", 0, 0, NULL, 0, rhd_cmd_pause, "",
+     "suspend the programme (it is kept)"},
+    {"resume", 0, 0, NULL, 0, rhd_cmd_resume, "",
+     "continue a paused programme"},
+    {"stop", 0, 0, NULL, 0, rhd_cmd_stop, "",
+     "end the programme"},
+    {"wait", 0, 0, NULL, 0, rhd_cmd_wait, "",
+     "reply when the programme has ended (this connection's later commands wait too)"},
+    /* measurement */
+    {"get-stress", 0, 0, NULL, RHD_CMD_SAMPLE, rhd_cmd_get_stress, "",
+     "stress statistics since the last reset, and the current stress"},
+    {"get-energy", 0, 0, NULL, RHD_CMD_SAMPLE, rhd_cmd_get_energy, "",
+     "current energies, and power and dissipation rates since the last reset"},
+    {"reset-stats", 0, 0, NULL, RHD_CMD_SAMPLE, rhd_cmd_reset_stats, "",
+     "forget the statistics collected so far"},
+    {"subscribe", 1, 1, k_sub, 0, rhd_cmd_subscribe, "STREAM every=K|dstrain=X",
+     "stream data records (stress, energy) to this connection"},
+    {"unsubscribe", 0, 1, NULL, 0, rhd_cmd_unsubscribe, "[STREAM]",
+     "end one stream, or all of this connection's"},
+    {NULL, 0, 0, NULL, 0, NULL, NULL, NULL},
+};
+/* clang-format on */
+
+const rhd_cmd *rhd_commands(void)
+{
+    return table;
+}
+
+const rhd_cmd *rhd_command_find(const char *name)
+{
+    for (const rhd_cmd *c = table; c->name; c++)
+        if (strcmp(c->name, name) == 0) return c;
+    return NULL;
+}
+
+/* ---- dispatch ---- */
+
+static void send_reply(rhd_engine *e, rhd_peer *peer, const proto_out *o)
+{
+    rhd_engine_send(e, peer->id, RHD_OUT_REPLY, o->buf, o->len);
+}
+
+void rhd_reply_error(rhd_engine *e, rhd_peer *peer, int code, const char *msg)
+{
+    proto_out *o = &e->out;
+    proto_out_reset(o);
+    proto_err(o, rh_err_word(code), "%s", msg && *msg ? msg : rh_err_msg(code));
+    send_reply(e, peer, o);
+}
+
+static int arity_error(rhd_call *c, const rhd_cmd *cmd)
+{
+    snprintf(c->why, sizeof c->why, "usage: %s%s%s", cmd->name, *cmd->usage ? " " : "", cmd->usage);
+    return RH_EINVAL;
+}
+
+static int check_request(rhd_call *c, const rhd_cmd *cmd)
+{
+    const proto_req *r = c->req;
+    if (r->argc < cmd->min_args || r->argc > cmd->max_args) return arity_error(c, cmd);
+    if (cmd->keys != RHD_ANY_KEY && proto_check_keys(r, cmd->keys, c->why, sizeof c->why) < 0) {
+        size_t n = strlen(c->why);
+        snprintf(c->why + n, sizeof c->why - n, " (usage: %s%s%s)", cmd->name,
+                 *cmd->usage ? " " : "", cmd->usage);
+        return RH_EINVAL;
+    }
+    if ((cmd->flags & RHD_CMD_SAMPLE) && !rh_sim_prepared(c->e->sim)) {
+        snprintf(c->why, sizeof c->why, "no sample: run `prepare` first");
+        return RH_ESTATE;
+    }
+    return 0;
+}
+
+void rhd_dispatch(rhd_engine *e, rhd_peer *peer, const char *line, size_t len)
+{
+    proto_req *req = &e->req;
+    proto_out *o = &e->out;
+    proto_out_reset(o);
+    int rc = proto_parse(line, len, req);
+    if (rc == PROTO_EMPTY) rc = RH_EINVAL; /* the loop drops blank lines; be safe anyway */
+    if (rc < 0) {
+        rhd_reply_error(e, peer, rc, req->why);
+        return;
+    }
+    const rhd_cmd *cmd = rhd_command_find(req->name);
+    if (!cmd) {
+        proto_err(o, rh_err_word(RH_EUNKNOWN), "unknown command '%.40s' (try help)", req->name);
+        send_reply(e, peer, o);
+        return;
+    }
+    rhd_call c = {.e = e, .peer = peer, .req = req, .out = o};
+    rc = check_request(&c, cmd);
+    if (rc == 0) rc = cmd->fn(&c);
+    if (c.deferred) return;
+    if (rc == 0 && o->overflow) {
+        rc = RH_ENOMEM;
+        snprintf(c.why, sizeof c.why, "reply too large");
+    }
+    if (rc < 0) {
+        proto_out_reset(o);
+        proto_err(o, rh_err_word(rc), "%s", c.why[0] ? c.why : rh_err_msg(rc));
+    }
+    send_reply(e, peer, o);
+    if (c.close_after) {
+        peer->closing = 1;
+        rhd_engine_send(e, peer->id, RHD_OUT_CLOSE, NULL, 0);
+    }
+    if (c.exit_after) e->exiting = 1;
+}
+
+/* ---- helpers ---- */
+
+int rhd_ok_end(rhd_call *c)
+{
+    proto_kv_long(c->out, "step", rhd_engine_step(c->e));
+    return proto_end(c->out);
+}
+
+static int number_error(rhd_call *c, int rc, const char *what, const char *text)
+{
+    if (rc == RH_ERANGE)
+        snprintf(c->why, sizeof c->why, "%s: '%.40s' overflows a double", what, text);
+    else
+        snprintf(c->why, sizeof c->why, "%s: '%.40s' is not a number", what, text);
+    return rc;
+}
+
+/* Quotes the number as the client wrote it, the range as %g. */
+static int range_error(rhd_call *c, const char *what, const char *text, double lo, double hi,
+                       int lo_open)
+{
+    snprintf(c->why, sizeof c->why, "%s=%.40s outside %c%g, %g]", what, text, lo_open ? '(' : '[',
+             lo, hi);
+    return RH_ERANGE;
+}
+
+int rhd_arg_double(rhd_call *c, int idx, const char *what, double lo, double hi, double *out)
+{
+    if (idx >= c->req->argc) {
+        snprintf(c->why, sizeof c->why, "%s missing", what);
+        return RH_EINVAL;
+    }
+    int rc = proto_arg_double(c->req, idx, out);
+    if (rc < 0) return number_error(c, rc, what, c->req->argv[idx]);
+    if (!(*out >= lo && *out <= hi)) return range_error(c, what, c->req->argv[idx], lo, hi, 0);
+    return 0;
+}
+
+static int key_number(rhd_call *c, const char *key, double lo, double hi, int lo_open, double *out,
+                      int *found)
+{
+    double v;
+    int got;
+    int rc = proto_get_double(c->req, key, &v, &got);
+    if (found) *found = got;
+    if (!got) return 0;
+    if (rc < 0) return number_error(c, rc, key, proto_get(c->req, key));
+    if (!(lo_open ? v > lo : v >= lo) || !(v <= hi))
+        return range_error(c, key, proto_get(c->req, key), lo, hi, lo_open);
+    *out = v;
+    return 0;
+}
+
+int rhd_key_double(rhd_call *c, const char *key, double lo, double hi, double *out, int *found)
+{
+    return key_number(c, key, lo, hi, 0, out, found);
+}
+
+int rhd_key_positive(rhd_call *c, const char *key, double hi, double *out, int *found)
+{
+    return key_number(c, key, 0.0, hi, 1, out, found);
+}
+
+int rhd_key_count(rhd_call *c, const char *key, double lo, double hi, long *out, int *found)
+{
+    double v = 0;
+    int got;
+    int rc = key_number(c, key, lo, hi, 0, &v, &got);
+    if (found) *found = got;
+    if (rc < 0 || !got) return rc;
+    if (v != floor(v)) {
+        snprintf(c->why, sizeof c->why, "%s=%.40s is not a whole number", key,
+                 proto_get(c->req, key));
+        return RH_EINVAL;
+    }
+    *out = (long)v;
+    return 0;
+}
+
+int rhd_one_key(rhd_call *c, const char *const *keys, int *which)
+{
+    *which = -1;
+    for (int i = 0; keys[i]; i++) {
+        if (!proto_get(c->req, keys[i])) continue;
+        if (*which >= 0) {
+            snprintf(c->why, sizeof c->why, "give only one of %s= and %s=", keys[*which], keys[i]);
+            return RH_EINVAL;
+        }
+        *which = i;
+    }
+    return 0;
+}
+
+int rhd_out_line(proto_out *o, const char *text)
+{
+    /* protocol/format.h has no writer for a line of free text; this one keeps proto_out's
+     * contract (NUL-terminated buf, sticky overflow, fixed storage never grows). */
+    if (o->overflow) return RH_ENOMEM;
+    size_t n = strlen(text) + 1;
+    if (o->cap == 0 || n > o->cap - 1 - o->len) {
+        size_t need = o->len + n + 1, cap = o->cap ? o->cap : 256;
+        while (cap < need)
+            cap *= 2;
+        char *nb = o->fixed ? NULL : realloc(o->buf, cap);
+        if (!nb) {
+            o->overflow = 1;
+            return RH_ENOMEM;
+        }
+        o->buf = nb;
+        o->cap = cap;
+    }
+    char *p = o->buf + o->len;
+    for (const char *s = text; *s; s++) {
+        unsigned char ch = (unsigned char)*s;
+        *p++ = (ch >= 0x20 && ch <= 0x7e) ? (char)ch : '?';
+    }
+    *p++ = '\n';
+    *p = '\0';
+    o->len += n;
+    return 0;
+}

@@ -1,0 +1,457 @@
+/* The simulation thread's loop, its peers, and what happens at a step: statistics, data
+ * records for the subscribers that are due, and the end of a programme or an instability.
+ * See engine.h for the contract. */
+#include "engine.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "commands.h"
+#include "error.h"
+#include "log.h"
+#include "streams.h"
+
+/* Samples kept per series for the block-averaging errors of core/measure. */
+#define RHD_SERIES_CAP (1L << 16)
+
+int rhd_engine_init(rhd_engine *e, rhd_queues *q, const rhd_config *cfg, char *why, size_t whylen)
+{
+    memset(e, 0, sizeof *e);
+    e->q = q;
+    e->cfg = cfg;
+    rh_params p;
+    rh_params_default(&p);
+    int rc = rh_sim_new(&e->sim, &p, why, whylen);
+    if (rc < 0) return rc;
+    e->threads = rh_sim_set_threads(e->sim, cfg->threads);
+    if ((rc = rh_meas_new(&e->meas, RHD_SERIES_CAP)) < 0) {
+        snprintf(why, whylen, "cannot allocate the statistics");
+        rh_sim_free(e->sim);
+        e->sim = NULL;
+        return rc;
+    }
+    rh_meas_reset(e->meas, e->sim);
+    proto_out_init(&e->out);
+    for (int k = 0; k < RHD_MAX_STREAMS; k++)
+        proto_out_init(&e->rec[k]);
+    return 0;
+}
+
+static void peer_free(rhd_peer *p)
+{
+    for (rhd_msg *m = p->held, *next; m; m = next) {
+        next = m->next;
+        free(m);
+    }
+    free(p);
+}
+
+void rhd_engine_free(rhd_engine *e)
+{
+    for (rhd_peer *p = e->peers, *next; p; p = next) {
+        next = p->next;
+        peer_free(p);
+    }
+    e->peers = NULL;
+    proto_out_free(&e->out);
+    for (int k = 0; k < RHD_MAX_STREAMS; k++)
+        proto_out_free(&e->rec[k]);
+    rh_meas_free(e->meas);
+    rh_sim_free(e->sim);
+    e->meas = NULL;
+    e->sim = NULL;
+}
+
+/* ---- state ---- */
+
+int rhd_engine_state(const rhd_engine *e)
+{
+    if (!rh_sim_prepared(e->sim)) return RHD_EMPTY;
+    if (e->unstable) return RHD_UNSTABLE;
+    if (!e->prog_active) return RHD_READY;
+    return e->paused ? RHD_PAUSED : RHD_RUNNING;
+}
+
+const char *rhd_state_name(int state)
+{
+    static const char *const names[] = {"empty", "ready", "running", "paused", "unstable"};
+    return state >= 0 && state <= RHD_UNSTABLE ? names[state] : "?";
+}
+
+/* rh_sim_obs() describes the last completed step; right after a preparation it still holds
+ * the previous sample's values, so a fresh sample reports zeros (prepare starts at 0). */
+int rhd_engine_obs_valid(const rhd_engine *e)
+{
+    return rh_sim_prepared(e->sim) && !e->fresh;
+}
+
+long rhd_engine_step(const rhd_engine *e)
+{
+    return rhd_engine_obs_valid(e) ? rh_sim_obs(e->sim)->step : 0;
+}
+
+double rhd_engine_time(const rhd_engine *e)
+{
+    return rhd_engine_obs_valid(e) ? rh_sim_obs(e->sim)->time : 0.0;
+}
+
+double rhd_engine_strain(const rhd_engine *e)
+{
+    return rhd_engine_obs_valid(e) ? rh_sim_obs(e->sim)->strain : 0.0;
+}
+
+int rhd_engine_subscribers(const rhd_engine *e)
+{
+    int n = 0;
+    for (const rhd_peer *p = e->peers; p; p = p->next)
+        n += p->nsubs > 0;
+    return n;
+}
+
+/* ---- output ---- */
+
+void rhd_engine_send(rhd_engine *e, uint64_t client, int kind, const char *text, size_t len)
+{
+    rhd_blob *b = rhd_blob_new(client, kind, text, len);
+    if (!b) {
+        rhd_log("out of memory: a message for client %llu is lost", (unsigned long long)client);
+        return;
+    }
+    rhd_outbox_post(e->q, b);
+}
+
+void rhd_engine_broadcast(rhd_engine *e, const proto_out *o)
+{
+    if (o->overflow || o->len == 0) return;
+    rhd_engine_send(e, RHD_ALL_CLIENTS, RHD_OUT_EVENT, o->buf, o->len);
+}
+
+/* ---- statistics and programmes ---- */
+
+void rhd_engine_reset_stats(rhd_engine *e)
+{
+    rh_meas_reset(e->meas, e->sim);
+    e->stats_strain0 = rhd_engine_strain(e);
+}
+
+void rhd_engine_prog_started(rhd_engine *e)
+{
+    e->prog_active = 1;
+    e->paused = 0;
+}
+
+/* " step=K time=T strain=S" of the sample now. */
+static void kv_where(const rhd_engine *e, proto_out *o)
+{
+    proto_kv_long(o, "step", rhd_engine_step(e));
+    proto_kv_double(o, "time", rhd_engine_time(e));
+    proto_kv_double(o, "strain", rhd_engine_strain(e));
+}
+
+int rhd_engine_prog_end(rhd_engine *e, const char *cause)
+{
+    if (!e->prog_active) return 0;
+    rh_sim_prog_stop(e->sim);
+    e->prog_active = 0;
+    e->paused = 0;
+    char buf[512];
+    proto_out o;
+    proto_out_init_fixed(&o, buf, sizeof buf);
+    proto_event_begin(&o, "stopped");
+    kv_where(e, &o);
+    proto_kv_str(&o, "cause", cause);
+    proto_end(&o);
+    rhd_engine_broadcast(e, &o);
+    rhd_log("programme stopped at step %ld (%s)", rhd_engine_step(e), cause);
+    rhd_answer_waits(e, 0, 0);
+    return 1;
+}
+
+int rhd_engine_changed(rhd_engine *e, const char *cause, int fresh)
+{
+    int stopped = 0;
+    e->unstable = 0;
+    e->trouble[0] = '\0';
+    if (fresh || !rh_sim_prepared(e->sim)) stopped = rhd_engine_prog_end(e, cause);
+    if (fresh) {
+        e->fresh = 1;
+        for (rhd_peer *p = e->peers; p; p = p->next) /* the strain restarts at 0 */
+            for (int k = 0; k < RHD_MAX_STREAMS; k++)
+                p->sub[k].last_strain = 0.0;
+    }
+    rhd_engine_reset_stats(e);
+    return stopped;
+}
+
+/* ---- peers ---- */
+
+static rhd_peer *peer_find(rhd_engine *e, uint64_t id)
+{
+    for (rhd_peer *p = e->peers; p; p = p->next)
+        if (p->id == id) return p;
+    return NULL;
+}
+
+static rhd_peer *peer_get(rhd_engine *e, uint64_t id)
+{
+    rhd_peer *p = peer_find(e, id);
+    if (p) return p;
+    if (!(p = calloc(1, sizeof *p))) return NULL;
+    p->id = id;
+    p->next = e->peers;
+    e->peers = p;
+    return p;
+}
+
+static void peer_unsubscribe_all(rhd_engine *e, rhd_peer *p)
+{
+    for (int k = 0; k < RHD_MAX_STREAMS; k++)
+        p->sub[k].on = 0;
+    e->nsubs -= p->nsubs;
+    p->nsubs = 0;
+}
+
+static void peer_remove(rhd_engine *e, uint64_t id)
+{
+    for (rhd_peer **pp = &e->peers; *pp; pp = &(*pp)->next) {
+        if ((*pp)->id == id) {
+            rhd_peer *p = *pp;
+            *pp = p->next;
+            peer_unsubscribe_all(e, p);
+            peer_free(p);
+            return;
+        }
+    }
+}
+
+/* ---- messages ---- */
+
+/* Executes m for p (which is not held up by a wait). */
+static void run_message(rhd_engine *e, rhd_peer *p, const rhd_msg *m)
+{
+    if (p->closing) return;
+    e->msg_posted = m->posted;
+    switch (m->kind) {
+    case RHD_MSG_LINE:
+        rhd_dispatch(e, p, m->line, m->len);
+        break;
+    case RHD_MSG_TOOLONG: {
+        char msg[128];
+        snprintf(msg, sizeof msg, "line longer than %d bytes: ignored up to its end",
+                 PROTO_MAX_LINE);
+        rhd_reply_error(e, p, RH_ETOOLONG, msg);
+        break;
+    }
+    case RHD_MSG_EOF:
+        p->closing = 1;
+        peer_unsubscribe_all(e, p);
+        rhd_engine_send(e, p->id, RHD_OUT_CLOSE, NULL, 0);
+        break;
+    }
+}
+
+static void handle_message(rhd_engine *e, rhd_msg *m)
+{
+    switch (m->kind) {
+    case RHD_MSG_SHUTDOWN:
+        rhd_log("shutdown requested by signal");
+        e->exiting = 1;
+        break;
+    case RHD_MSG_GONE:
+        peer_remove(e, m->client);
+        break;
+    default: {
+        rhd_peer *p = peer_get(e, m->client);
+        if (!p) {
+            rhd_log("out of memory: a command of client %llu is dropped",
+                    (unsigned long long)m->client);
+            break;
+        }
+        if (p->waiting || p->held) { /* keeps the client's order behind its wait */
+            m->next = NULL;
+            if (p->held_tail)
+                p->held_tail->next = m;
+            else
+                p->held = m;
+            p->held_tail = m;
+            return;
+        }
+        run_message(e, p, m);
+    }
+    }
+    free(m);
+}
+
+/* Runs the commands that were held behind waits that have been answered since. */
+static void release_held(rhd_engine *e)
+{
+    int progress = 1;
+    while (progress && !e->exiting) {
+        progress = 0;
+        for (rhd_peer *p = e->peers; p && !e->exiting; p = p->next) {
+            while (!p->waiting && p->held && !e->exiting) {
+                rhd_msg *m = p->held;
+                p->held = m->next;
+                if (!p->held) p->held_tail = NULL;
+                run_message(e, p, m);
+                free(m);
+                progress = 1;
+            }
+        }
+    }
+}
+
+static void drain_inbox(rhd_engine *e)
+{
+    rhd_msg *m = rhd_inbox_take(e->q);
+    while (m) {
+        rhd_msg *next = m->next;
+        if (e->exiting)
+            free(m);
+        else
+            handle_message(e, m);
+        release_held(e);
+        m = next;
+    }
+}
+
+/* ---- stepping ---- */
+
+static void post_records(rhd_engine *e)
+{
+    const rh_obs *ob = rh_sim_obs(e->sim);
+    const rhd_stream *st = rhd_streams();
+    int done[RHD_MAX_STREAMS] = {0}; /* 0: not formatted yet, 1: in e->rec[k], -1: failed */
+    long queued = atomic_load_explicit(&e->q->out_records, memory_order_relaxed);
+    for (rhd_peer *p = e->peers; p; p = p->next) {
+        if (!p->nsubs) continue;
+        for (int k = 0; st[k].name; k++) {
+            rhd_sub *s = &p->sub[k];
+            if (!s->on) continue;
+            if (s->every ? ob->step % s->every != 0
+                         : !(fabs(ob->strain - s->last_strain) >= s->dstrain))
+                continue;
+            s->last_strain = ob->strain;
+            if (queued >= RHD_OUTBOX_MAX_RECORDS) {
+                s->dropped++;
+                continue;
+            }
+            if (!done[k]) {
+                proto_out_reset(&e->rec[k]);
+                done[k] = st[k].format(e, &e->rec[k]) == 0 && !e->rec[k].overflow ? 1 : -1;
+            }
+            rhd_blob *b = done[k] > 0
+                              ? rhd_blob_new(p->id, RHD_OUT_RECORD, e->rec[k].buf, e->rec[k].len)
+                              : NULL;
+            if (!b) {
+                s->dropped++;
+                continue;
+            }
+            b->dropped = s->dropped;
+            s->dropped = 0;
+            rhd_outbox_post(e->q, b);
+            queued++;
+        }
+    }
+}
+
+void rhd_as_value(char *dst, size_t size, const char *msg)
+{
+    size_t i = 0;
+    for (; msg[i] && i + 1 < size; i++) {
+        char ch = msg[i];
+        dst[i] = (ch == ' ' || ch == '\t') ? '_' : ch == '=' ? ':' : ch;
+    }
+    dst[i] = '\0';
+}
+
+static void halt(rhd_engine *e, int rc)
+{
+    const char *why = rh_sim_trouble(e->sim);
+    snprintf(e->trouble, sizeof e->trouble, "%s", why && *why ? why : rh_err_msg(rc));
+    e->unstable = 1;
+    e->paused = 1;
+    char buf[1024], reason[300];
+    proto_out o;
+    proto_out_init_fixed(&o, buf, sizeof buf);
+    rhd_as_value(reason, sizeof reason, e->trouble);
+    proto_event_begin(&o, "unstable");
+    kv_where(e, &o);
+    proto_kv_str(&o, "reason", reason);
+    proto_end(&o);
+    rhd_engine_broadcast(e, &o);
+    rhd_log("unstable at step %ld: %s", rhd_engine_step(e), e->trouble);
+    rhd_answer_waits(e, 0, 1);
+}
+
+static void finished(rhd_engine *e, int kind)
+{
+    e->prog_active = 0;
+    e->paused = 0;
+    char buf[512];
+    proto_out o;
+    proto_out_init_fixed(&o, buf, sizeof buf);
+    proto_event_begin(&o, "finished");
+    kv_where(e, &o);
+    rh_view v;
+    rh_sim_view(e->sim, &v);
+    proto_kv_double(&o, "gdot", v.gdot); /* the rate from now on: a ramp's final rate */
+    proto_kv_str(&o, "prog", kind == RH_PROG_RAMP ? "ramp" : "run");
+    proto_end(&o);
+    rhd_engine_broadcast(e, &o);
+    rhd_log("programme finished at step %ld", rhd_engine_step(e));
+    rhd_answer_waits(e, 1, 0);
+}
+
+static void step(rhd_engine *e)
+{
+    int kind = rh_sim_prog(e->sim)->kind;
+    int rc = rh_sim_prog_step(e->sim);
+    e->fresh = 0;
+    if (rc < 0) {
+        halt(e, rc);
+        return;
+    }
+    rh_meas_update(e->meas, e->sim);
+    if (e->nsubs) post_records(e);
+    if (rc == 1) finished(e, kind);
+}
+
+static void engine_exit(rhd_engine *e)
+{
+    rhd_answer_waits(e, 0, 0);
+    char buf[256];
+    proto_out o;
+    proto_out_init_fixed(&o, buf, sizeof buf);
+    proto_event_begin(&o, "shutdown");
+    proto_kv_long(&o, "step", rhd_engine_step(e));
+    proto_end(&o);
+    rhd_engine_broadcast(e, &o);
+    rhd_log("simulation thread done at step %ld", rhd_engine_step(e));
+    rhd_engine_send(e, RHD_ALL_CLIENTS, RHD_OUT_EXIT, NULL, 0);
+}
+
+void rhd_engine_main(void *arg)
+{
+    rhd_engine *e = arg;
+    sigset_t all;
+    sigfillset(&all);
+    pthread_sigmask(SIG_BLOCK, &all, NULL); /* signals belong to the loop thread */
+    /* one drain of the inbox and at most one step per turn: a stream of commands cannot
+     * starve the simulation, and a command waits at most one step */
+    for (;;) {
+        if (atomic_load_explicit(&e->q->in_count, memory_order_acquire) > 0) drain_inbox(e);
+        if (e->exiting) break;
+        if (rhd_engine_state(e) == RHD_RUNNING) {
+            step(e);
+            release_held(e);
+        } else if (atomic_load_explicit(&e->q->in_count, memory_order_acquire) == 0) {
+            rhd_inbox_wait(e->q);
+        }
+    }
+    engine_exit(e);
+}

@@ -1,0 +1,87 @@
+#include "log.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/time.h>
+#include <time.h>
+#include <unistd.h>
+#include <uv.h>
+
+static FILE *log_fp;
+static int log_owned;
+static uv_mutex_t log_mu;
+static int log_ready;
+
+int rhd_log_open(const char *path)
+{
+    if (!log_ready) {
+        if (uv_mutex_init(&log_mu) < 0) return -1;
+        log_ready = 1;
+    }
+    if (path) {
+        FILE *fp = fopen(path, "a");
+        if (!fp) return -1;
+        log_fp = fp;
+        log_owned = 1;
+    } else {
+        log_fp = stderr;
+        log_owned = 0;
+    }
+    return 0;
+}
+
+void rhd_log_close(void)
+{
+    if (log_owned && log_fp) fclose(log_fp);
+    log_fp = NULL;
+    log_owned = 0;
+    if (log_ready) {
+        uv_mutex_destroy(&log_mu);
+        log_ready = 0;
+    }
+}
+
+void rhd_log(const char *fmt, ...)
+{
+    char msg[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+
+    struct timeval tv;
+    gettimeofday(&tv, NULL);
+    struct tm tm;
+    time_t secs = tv.tv_sec;
+    gmtime_r(&secs, &tm);
+    char stamp[40];
+    strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%S", &tm);
+
+    FILE *fp = log_fp ? log_fp : stderr;
+    if (log_ready) uv_mutex_lock(&log_mu);
+    fprintf(fp, "%s.%03ldZ rheod[%ld]: %s\n", stamp, (long)(tv.tv_usec / 1000), (long)getpid(),
+            msg);
+    fflush(fp);
+    if (log_ready) uv_mutex_unlock(&log_mu);
+}
+
+void rhd_log_clean(char *dst, size_t size, const char *text, size_t len, size_t max)
+{
+    if (size < 8) {
+        if (size) dst[0] = '\0';
+        return;
+    }
+    size_t cut = len > max ? max : len;
+    if (cut > size - 4) cut = size - 4;
+    size_t i;
+    for (i = 0; i < cut; i++) {
+        unsigned char c = (unsigned char)text[i];
+        dst[i] = (c >= 0x20 && c <= 0x7e) ? (char)c : '?';
+    }
+    if (cut < len) {
+        memcpy(dst + i, "...", 3);
+        i += 3;
+    }
+    dst[i] = '\0';
+}

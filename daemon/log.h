@@ -1,0 +1,17 @@
+/* rheod's log: one timestamped line per event (connections, commands received, programme
+ * ends, instabilities, shutdown), to stderr or appended to the --log file.  Callable from
+ * either thread; each line is written and flushed whole. */
+#ifndef RHD_LOG_H
+#define RHD_LOG_H
+
+#include <stddef.h>
+
+/* NULL: stderr.  Returns 0, or -1 with errno set when the file cannot be opened. */
+int rhd_log_open(const char *path);
+void rhd_log_close(void);
+void rhd_log(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+/* Copies at most max bytes of text[0..len) into dst[size] with every byte outside
+ * 0x20..0x7e shown as '?' and "..." appended when cut: user text is safe to log. */
+void rhd_log_clean(char *dst, size_t size, const char *text, size_t len, size_t max);
+
+#endif
