@@ -40,12 +40,15 @@ int rh_integrate_step(rh_sim *s)
     const double *restrict minv = s->minv, *restrict iinv = s->iinv;
     double *restrict ax = s->ax, *restrict ay = s->ay;
 
-    /* the box at t+dt */
-    double off = s->offset + gdot * dt * L;
-    if (off >= L) off -= L;
-    if (off < 0.0) off += L;
-    if (off >= L || off < 0.0) off = fmod(fmod(off, L) + L, L); /* huge rates only */
-    s->offset = off;
+    /* the box at t+dt; lees=lammps keeps the offset of t for this step's wrap and forces
+     * and advances it after them, as LAMMPS's fix deform does at end_of_step */
+    double off_next = s->offset + gdot * dt * L;
+    if (off_next >= L) off_next -= L;
+    if (off_next < 0.0) off_next += L;
+    if (off_next >= L || off_next < 0.0) off_next = fmod(fmod(off_next, L) + L, L);
+    const int lag = p->lees == RH_LEES_LAMMPS;
+    if (!lag) s->offset = off_next;
+    const double off = s->offset;
     kahan_add(&s->strain, &s->strain_c, gdot * dt);
     kahan_add(&s->time, &s->time_c, dt);
     s->step++;
@@ -102,6 +105,7 @@ int rh_integrate_step(rh_sim *s)
         if (rc < 0) return rc;
     }
     rh_contact_forces(s);
+    if (lag) s->offset = off_next;
 
     /* drag, second half kick, and the kinetic observables */
     const double zeta = p->zeta;

@@ -32,6 +32,7 @@ void rh_params_default(rh_params *p)
     p->arm = RH_ARM_CONTACT;
     p->coulomb = RH_COULOMB_TOTAL;
     p->veval = RH_VEVAL_PREDICT;
+    p->lees = RH_LEES_NOW;
 }
 
 static const char *const mass_names[] = {"disc", "sphere", NULL};
@@ -39,6 +40,7 @@ static const char *const dashpot_names[] = {"plain", "reduced", NULL};
 static const char *const arm_names[] = {"contact", "radius", "granular", NULL};
 static const char *const coulomb_names[] = {"total", "elastic", NULL};
 static const char *const veval_names[] = {"predict", "half", NULL};
+static const char *const lees_names[] = {"now", "lammps", NULL};
 
 #define OFF(f) offsetof(rh_params, f)
 /* The upper limits are what the code handles sanely, not what is physically sensible:
@@ -75,6 +77,9 @@ static const rh_param_desc table[] = {
      "Coulomb cap against the total (damped) normal force or its elastic part"},
     {"veval", 'e', OFF(veval), 0, 1, veval_names, RH_PARAM_LIVE, "",
      "velocity seen by velocity-dependent forces: predict (2nd order) or half (LAMMPS)"},
+    {"lees", 'e', OFF(lees), 0, 1, lees_names, RH_PARAM_LIVE, "",
+     "Lees-Edwards offset seen by a step's forces: now (that of t+dt) or lammps (that of t: "
+     "fix deform updates the tilt at the end of the step)"},
     {NULL, 0, 0, 0, 0, NULL, 0, NULL, NULL},
 };
 #undef OFF

@@ -17,6 +17,7 @@ enum rh_dashpot { RH_DASHPOT_PLAIN = 0, RH_DASHPOT_REDUCED = 1 }; /* gamma_n | g
 enum rh_arm { RH_ARM_CONTACT = 0, RH_ARM_RADIUS = 1, RH_ARM_GRANULAR = 2 };
 enum rh_coulomb { RH_COULOMB_TOTAL = 0, RH_COULOMB_ELASTIC = 1 }; /* |F_n| incl. dashpot | k_n delta */
 enum rh_veval { RH_VEVAL_PREDICT = 0, RH_VEVAL_HALF = 1 };        /* see integrate.c */
+enum rh_lees { RH_LEES_NOW = 0, RH_LEES_LAMMPS = 1 }; /* offset of t+dt | of t (one step late) */
 
 typedef struct rh_params {
     long n;          /* number of disks */
@@ -40,6 +41,7 @@ typedef struct rh_params {
     int arm;         /* enum rh_arm */
     int coulomb;     /* enum rh_coulomb */
     int veval;       /* enum rh_veval */
+    int lees;        /* enum rh_lees */
 } rh_params;
 
 /* Which parts of the state a parameter change invalidates. */

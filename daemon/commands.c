@@ -12,6 +12,9 @@ const char *const RHD_ANY_KEY[] = {"*", NULL};
 
 static const char *const k_length[] = {"strain", "steps", "time", NULL};
 static const char *const k_sub[] = {"every", "dstrain", NULL};
+static const char *const k_hist[] = {"bins", "window", NULL};
+static const char *const k_corr[] = {"every", "bins", "width", NULL};
+static const char *const k_getcorr[] = {"xmin", NULL};
 
 /* clang-format off */
 static const rhd_cmd table[] = {
@@ -62,6 +65,17 @@ static const rhd_cmd table[] = {
      "stream data records (stress, energy) to this connection"},
     {"unsubscribe", 0, 1, NULL, 0, rhd_cmd_unsubscribe, "[STREAM]",
      "end one stream, or all of this connection's"},
+    /* analysis */
+    {"get-hist", 0, 2, k_hist, RHD_CMD_SAMPLE, rhd_cmd_get_hist,
+     "[sxy|p|rate] [bins=K] [window=N] [lin|log]",
+     "distribution of a series since the last reset, with its bimodality (table)"},
+    {"corr-start", 0, 0, k_corr, RHD_CMD_SAMPLE, rhd_cmd_corr_start,
+     "[every=K] [bins=B] [width=W]",
+     "sample the velocity correlation C_v(x) every K steps from now on"},
+    {"corr-stop", 0, 0, NULL, 0, rhd_cmd_corr_stop, "",
+     "stop sampling the velocity correlation"},
+    {"get-corr", 0, 0, k_getcorr, RHD_CMD_SAMPLE, rhd_cmd_get_corr, "[xmin=X]",
+     "C_v(x) since the last reset, with the fitted length xi (table)"},
     {NULL, 0, 0, NULL, 0, NULL, NULL, NULL},
 };
 /* clang-format on */

@@ -96,6 +96,11 @@ int rhd_cmd_get_energy(rhd_call *c);
 int rhd_cmd_reset_stats(rhd_call *c);
 int rhd_cmd_subscribe(rhd_call *c);
 int rhd_cmd_unsubscribe(rhd_call *c);
+/* cmd_analysis.c */
+int rhd_cmd_get_hist(rhd_call *c);
+int rhd_cmd_corr_start(rhd_call *c);
+int rhd_cmd_corr_stop(rhd_call *c);
+int rhd_cmd_get_corr(rhd_call *c);
 /* cmd_session.c */
 int rhd_cmd_help(rhd_call *c);
 int rhd_cmd_quit(rhd_call *c);

@@ -16,6 +16,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <gsl/gsl_errno.h>
 #include <uv.h>
 
 #include "engine.h"
@@ -69,6 +70,8 @@ int main(int argc, char **argv)
     const char *socket_path = NULL, *data_dir = ".", *tcp = NULL, *log_path = NULL;
     long threads = 1;
     int ch;
+    /* GSL aborts on an internal error by default; rheod checks every return instead */
+    gsl_set_error_handler_off();
     while ((ch = getopt_long(argc, argv, "", opts, NULL)) != -1) {
         switch (ch) {
         case 's':

@@ -1,0 +1,57 @@
+/* LAMMPS data files (atom_style sphere, 2D), the interchange format with the reference code.
+ *
+ * core/ does no file I/O except the HDF5 module; this file is the documented exception, kept
+ * self-contained, so that a configuration can go to LAMMPS and back (docs/validation.md).
+ *
+ * Layout written (and the subset read), as LAMMPS 29 Sep 2021 writes it with write_data:
+ *
+ *     <title line>
+ *
+ *     N atoms
+ *     2 atom types
+ *
+ *     0 L xlo xhi
+ *     0 L ylo yhi
+ *     -0.5 0.5 zlo zhi
+ *     xy 0 0 xy xz yz            xy = the Lees-Edwards offset mapped into [-L/2, L/2)
+ *
+ *     Atoms # sphere
+ *
+ *     id type diameter density x y z [ix iy iz]
+ *
+ *     Velocities
+ *
+ *     id vx vy vz wx wy wz
+ *
+ * Type 1 holds the small disks, type 2 the large ones.  The density column is per SPHERE
+ * volume whatever the mass model, as LAMMPS stores it: mass / (4/3 pi R^3), so disc masses
+ * pi R^2 rho show as 0.75 rho / R (1.5 and 1.0714... for R = 0.5, 0.7).  Velocities are
+ * lab-frame (they include the affine flow); z, vz, wx, wy are zero.  Numbers are written
+ * with %.17g, so a write/read round trip is bit for bit.
+ *
+ * Reading is strict: the header counts, a square box with zero tilt (rh_sim_set_configuration
+ * restarts the image offset at zero, so a sheared box cannot be taken over), ids 1..N each
+ * once, z = vz = wx = wy = 0, a density column that matches the sample's parameters (mass
+ * model and density), and N equal to the sample's n.  Pair Coeffs / PairIJ Coeffs sections
+ * (what write_data adds for a defined pair style) are skipped; anything else is refused.
+ * Positions are taken relative to (xlo, ylo); image flags are ignored. */
+#ifndef RH_LAMMPS_DATA_H
+#define RH_LAMMPS_DATA_H
+
+#include <stddef.h>
+
+#include "sim.h"
+
+/* Writes the sample's current configuration to path (a temporary file in the same folder,
+ * then rename, so readers never see half a file).  RH_ESTATE when the sample is not
+ * prepared, RH_EIO when the file cannot be written. */
+int rh_lammps_write(const rh_sim *s, const char *path, char *why, size_t whylen);
+
+/* Reads a data file into the sample through rh_sim_set_configuration.  RH_EIO when the file
+ * cannot be read or ends early, RH_EINVAL when it is malformed, foreign (another atom style,
+ * topology, a tilted or non-square box, a 3D configuration) or disagrees with the sample
+ * (atom count, masses), RH_ERANGE from rh_sim_set_configuration (radius beyond r_large,
+ * box too small).  On error the sample is unchanged. */
+int rh_lammps_read(rh_sim *s, const char *path, char *why, size_t whylen);
+
+#endif
