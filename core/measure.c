@@ -25,6 +25,9 @@ typedef struct meas_fixed {
     double last_net;       /* net rate of the previous step, for the trapezoid */
     double last_time;
     long samples;
+    long series_every;                      /* steps averaged into one series entry */
+    long series_k;                          /* steps in the entry being built */
+    double series_acc[RH_SERIES_COUNT + 1]; /* its sums (strain last) */
     int corr_on;
     long corr_every;
     rh_corr corr;
@@ -61,6 +64,7 @@ int rh_meas_new(rh_meas **out, size_t series_cap)
             return RH_ENOMEM;
         }
     for (int i = 0; i < B_COUNT; i++) rh_block_init(&m->f.b[i]);
+    m->f.series_every = 1;
     *out = m;
     return 0;
 }
@@ -84,6 +88,8 @@ void rh_meas_reset(rh_meas *m, const rh_sim *s)
     m->f.last_net = o->power - o->diss_drag - o->diss_dashpot - o->diss_fric;
     m->f.last_time = o->time;
     m->f.samples = 0;
+    m->f.series_k = 0;
+    memset(m->f.series_acc, 0, sizeof m->f.series_acc);
     if (m->f.corr_on) rh_corr_reset(&m->f.corr);
 }
 
@@ -94,9 +100,18 @@ void rh_meas_update(rh_meas *m, const rh_sim *s)
                          o->power, o->diss_drag, o->diss_dashpot, o->diss_fric,
                          o->z,     o->frac_slide, o->dv2};
     for (int i = 0; i < B_COUNT; i++) rh_block_add(&m->f.b[i], v[i]);
-    rh_series_push(&m->series[RH_SERIES_SXY], o->strain, o->sxy);
-    rh_series_push(&m->series[RH_SERIES_P], o->strain, o->p);
-    rh_series_push(&m->series[RH_SERIES_RATE], o->strain, o->gdot);
+    double *acc = m->f.series_acc;
+    acc[RH_SERIES_SXY] += o->sxy;
+    acc[RH_SERIES_P] += o->p;
+    acc[RH_SERIES_RATE] += o->gdot;
+    acc[RH_SERIES_COUNT] += o->strain;
+    if (++m->f.series_k >= m->f.series_every) {
+        double k = (double)m->f.series_k;
+        for (int i = 0; i < RH_SERIES_COUNT; i++)
+            rh_series_push(&m->series[i], acc[RH_SERIES_COUNT] / k, acc[i] / k);
+        m->f.series_k = 0;
+        memset(m->f.series_acc, 0, sizeof m->f.series_acc);
+    }
     double net = o->power - o->diss_drag - o->diss_dashpot - o->diss_fric;
     m->f.budget_int += 0.5 * (net + m->f.last_net) * (o->time - m->f.last_time);
     m->f.last_net = net;
@@ -188,6 +203,26 @@ size_t rh_meas_series_count(const rh_meas *m, int id)
     return id >= 0 && id < RH_SERIES_COUNT ? rh_series_count(&m->series[id]) : 0;
 }
 
+int rh_meas_series_every(rh_meas *m, long every)
+{
+    if (every < 1) return RH_ERANGE;
+    m->f.series_every = every;
+    m->f.series_k = 0;
+    memset(m->f.series_acc, 0, sizeof m->f.series_acc);
+    for (int i = 0; i < RH_SERIES_COUNT; i++) rh_series_clear(&m->series[i]);
+    return 0;
+}
+
+long rh_meas_series_stride(const rh_meas *m)
+{
+    return m->f.series_every;
+}
+
+size_t rh_meas_series_capacity(const rh_meas *m)
+{
+    return m->cap;
+}
+
 int rh_meas_series_copy(const rh_meas *m, int id, size_t n, double *strain, double *value)
 {
     if (id < 0 || id >= RH_SERIES_COUNT) return RH_EINVAL;
@@ -249,7 +284,7 @@ long rh_meas_corr_every(const rh_meas *m)
 
 /* ---- checkpoint blob: version, capacity, the fixed part, then each series oldest first */
 
-#define BLOB_VERSION 2u
+#define BLOB_VERSION 3u
 
 size_t rh_meas_blob_size(const rh_meas *m)
 {

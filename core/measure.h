@@ -47,11 +47,16 @@ void rh_meas_update(rh_meas *m, const rh_sim *s);
 void rh_meas_stress(const rh_meas *m, const rh_sim *s, rh_stress_report *out);
 void rh_meas_energy(const rh_meas *m, const rh_sim *s, rh_energy_report *out);
 
-/* Series kept for distributions and stress-strain plots (the last `series_cap` steps). */
+/* Series kept for distributions and stress-strain plots: the last `series_cap` entries,
+ * each the mean over `every` consecutive steps (1 by default). */
 enum rh_series_id { RH_SERIES_SXY = 0, RH_SERIES_P = 1, RH_SERIES_RATE = 2, RH_SERIES_COUNT };
 const char *rh_series_name(int id);
 int rh_series_lookup(const char *name); /* -1 if unknown */
 size_t rh_meas_series_count(const rh_meas *m, int id);
+/* Entries average `every` steps from now on (the series are cleared). */
+int rh_meas_series_every(rh_meas *m, long every);
+long rh_meas_series_stride(const rh_meas *m);
+size_t rh_meas_series_capacity(const rh_meas *m);
 /* Copy the newest `n` samples (n <= count) of a series, oldest first. */
 int rh_meas_series_copy(const rh_meas *m, int id, size_t n, double *strain, double *value);
 /* Distribution of the newest `window` samples (0: all held since the reset) of a series. */

@@ -54,6 +54,7 @@ int rhd_cmd_get_hist(rhd_call *c)
     proto_out *o = c->out;
     proto_table_begin(o, h.nbins, "lo,hi,centre,count,density,err");
     proto_kv_str(o, "series", rh_series_name(series));
+    proto_kv_long(o, "every", rh_meas_series_stride(c->e->meas));
     proto_kv_long(o, "n", (long)h.n_finite);
     proto_kv_long(o, "log", logbins);
     proto_kv_long(o, "outside", (long)(h.n_below + h.n_above + h.n_nonpos));
@@ -82,6 +83,24 @@ int rhd_cmd_get_hist(rhd_call *c)
     }
     rh_hist_free(&h);
     return rc;
+}
+
+/* set-series every=K */
+int rhd_cmd_set_series(rhd_call *c)
+{
+    long every = 1;
+    int found;
+    int rc = rhd_key_count(c, "every", 1, 1e12, &every, &found);
+    if (rc < 0) return rc;
+    if (!found) {
+        snprintf(c->why, sizeof c->why, "set-series needs every=K");
+        return RH_EINVAL;
+    }
+    rh_meas_series_every(c->e->meas, every);
+    proto_ok_begin(c->out);
+    proto_kv_long(c->out, "every", every);
+    proto_kv_long(c->out, "capacity", (long)rh_meas_series_capacity(c->e->meas));
+    return rhd_ok_end(c);
 }
 
 /* corr-start [every=K] [bins=B] [width=W] */

@@ -13,6 +13,7 @@ const char *const RHD_ANY_KEY[] = {"*", NULL};
 static const char *const k_length[] = {"strain", "steps", "time", NULL};
 static const char *const k_sub[] = {"every", "dstrain", NULL};
 static const char *const k_hist[] = {"bins", "window", NULL};
+static const char *const k_series[] = {"every", NULL};
 static const char *const k_corr[] = {"every", "bins", "width", NULL};
 static const char *const k_getcorr[] = {"xmin", NULL};
 
@@ -66,6 +67,8 @@ static const rhd_cmd table[] = {
     {"unsubscribe", 0, 1, NULL, 0, rhd_cmd_unsubscribe, "[STREAM]",
      "end one stream, or all of this connection's"},
     /* analysis */
+    {"set-series", 0, 0, k_series, 0, rhd_cmd_set_series, "every=K",
+     "series entries (for get-hist) average K steps from now on; the series restart"},
     {"get-hist", 0, 2, k_hist, RHD_CMD_SAMPLE, rhd_cmd_get_hist,
      "[sxy|p|rate] [bins=K] [window=N] [lin|log]",
      "distribution of a series since the last reset, with its bimodality (table)"},

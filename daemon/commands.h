@@ -97,6 +97,7 @@ int rhd_cmd_reset_stats(rhd_call *c);
 int rhd_cmd_subscribe(rhd_call *c);
 int rhd_cmd_unsubscribe(rhd_call *c);
 /* cmd_analysis.c */
+int rhd_cmd_set_series(rhd_call *c);
 int rhd_cmd_get_hist(rhd_call *c);
 int rhd_cmd_corr_start(rhd_call *c);
 int rhd_cmd_corr_stop(rhd_call *c);
