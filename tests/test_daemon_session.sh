@@ -146,7 +146,7 @@ dl_cmd a "set-param dt=0.005 mu=0.5"
 dl_check "set-param dt=0.005 mu=0.5" dl_prefix "$DL_REPLY" "ok dt=0.0050000000000000001 mu=0.5 state=ready reset=1 stopped=0 step="
 dl_cmd a "get-param"
 dl_check "get-param: every parameter" \
-    keys_are "n phi r_small r_large frac_large density kn gn kt gt mu zeta dt skin inertia seed mass dashpot arm coulomb veval step"
+    keys_are "n phi r_small r_large frac_large density kn gn kt gt mu zeta dt skin inertia seed mass dashpot arm coulomb veval lees step"
 dl_check "get-param: the new values" test "$(kv dt)/$(kv mu)/$(kv mass)" = "0.0050000000000000001/0.5/disc"
 dl_cmd a "set-param seed=7"
 dl_check "set-param seed=7 empties the sample" dl_prefix "$DL_REPLY" "ok seed=7 state=empty reset=1"
