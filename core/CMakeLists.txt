@@ -9,3 +9,9 @@ if(OpenMP_C_FOUND)
   target_compile_definitions(rheod_core PUBLIC RHEOD_HAVE_OPENMP=1)
 endif()
 rheod_warnings(rheod_core)
+# The particle loops are written branch-free for the vectoriser, which keeps selects as
+# selects only when it may assume that floating-point operations do not trap (no program
+# here unmasks FP exceptions) and that sqrt() need not set errno.  Neither changes a result:
+# no reassociation, no contraction (docs/performance.md).
+set_source_files_properties(integrate.c contact.c neighbor.c PROPERTIES COMPILE_OPTIONS
+                            "-fno-trapping-math;-fno-math-errno;-ffp-contract=off")

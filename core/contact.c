@@ -23,16 +23,42 @@
  * the energy and last work of the spring of a contact that opens.
  *
  * The springs are kept only while mu > 0: the frictionless kernel below skips the whole
- * tangential machinery (and the integrator skips rotations). */
+ * tangential machinery (and the integrator skips rotations).
+ *
+ * How the loop runs (docs/performance.md has the measurements behind it).  The pairs of the
+ * Verlet list are walked in one flat loop (own[k] is the slot owning pair k), in chunks of
+ * RH_CHUNK: a first pass takes each pair's minimum image and keeps those in contact
+ * (about 40% of the list at phi = 0.79) in a small candidate buffer without a branch on
+ * the outcome, which is unpredictable; the second pass evaluates the contact law on the
+ * candidates only.  A pair out of contact with a spring left over (a contact that opened)
+ * is handled in the first pass, rarely.  The contact law is one function, contact(), for
+ * all conventions; the paper's default is instantiated with its switches as constants so
+ * the compiler drops the dead alternatives, any other combination runs the same code with
+ * the switches read at run time.
+ * Threads: the pair range is cut into equal consecutive parts, one per thread; thread 0
+ * accumulates into fx/fy/tq, thread t > 0 into its own buffers, which are added to fx/fy/tq
+ * in thread order afterwards, and the observables of the threads are summed in thread
+ * order: for a given thread count the result is the same bit for bit on every run, and it
+ * differs from another thread count by round-off only. */
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
+
+#ifdef RHEOD_HAVE_OPENMP
+#include <omp.h>
+#endif
 
 #include "state.h"
 
-typedef struct {
-    double wxx, wyy, wxy, wyx, eel, ddash, dfric, maxov;
-    long nc, ns;
-} acc_t;
+/* The hot loops are built twice, for x86-64 and for AVX2 (without FMA: no contraction, so
+ * the same operations round the same way), and the loader picks by the processor. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(RHEOD_NO_CLONES)
+#define RH_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define RH_CLONES
+#endif
+
+typedef rh_cacc acc_t;
 
 static void finish(rh_sim *s, const acc_t *a)
 {
@@ -52,189 +78,401 @@ static void finish(rh_sim *s, const acc_t *a)
     o->frac_slide = a->nc ? (double)a->ns / (double)a->nc : 0.0;
 }
 
-static void frictionless(rh_sim *s)
+/* A pair found in contact by the first pass: the pair slot and its minimum image
+ * separation r_i - r_j (dvs: the x-velocity shift of j's image).  RH_CHUNK pairs are tested,
+ * then their contacts evaluated while the candidates are still in cache (on the stack). */
+#define RH_CHUNK 256
+typedef struct {
+    long k[RH_CHUNK], i[RH_CHUNK], j[RH_CHUNK];
+    double dx[RH_CHUNK], dy[RH_CHUNK], dvs[RH_CHUNK];
+} cand_t;
+
+/* What one thread's part of the loop reads and writes. */
+typedef struct {
+    const rh_sim *s;
+    const double *x, *y, *rad, *m;
+    const double *vx, *vy, *w;    /* velocities seen by the dashpots (vex, vey, wex) */
+    const double *hvx, *hvy, *hw; /* lab velocities v(t+dt/2): the spring increment */
+    const long *start;
+    const int32_t *own, *nbr;
+    double *hx, *hy;
+    double *fx, *fy, *tq; /* this thread's accumulators */
+    double L, half, off, shift;
+    double kn, gn, kt, gt, mu, kt_inv, dth, mid;
+} kctx;
+
+/* The conventions of the contact law (see the header comment); constants in the default
+ * instantiation. */
+typedef struct {
+    int reduced;           /* dashpot=reduced: gamma times m_eff */
+    int torque_at_contact; /* torque lever R - delta/2 (else R) */
+    int slip_at_contact;   /* spin lever in the slip velocity R - delta/2 (else R) */
+    int cap_total;         /* Coulomb cap against |F_n| (else k_n delta) */
+    int tdash;             /* a tangential dashpot (gamma_t > 0; the paper has none) */
+} conv_t;
+
+/* Nonzero spring: a test on the bits (either component not +-0), cheaper than two floating
+ * point comparisons and free of branches. */
+static inline int has_spring(const double *hx, const double *hy, long k)
 {
-    const rh_params *p = &s->p;
-    const rh_nlist *nl = &s->nl;
-    const double kn = p->kn, gn = p->gn, L = s->L, half = 0.5 * L, off = s->offset;
-    const double shift = s->gdot * L;
-    const int reduced = p->dashpot == RH_DASHPOT_REDUCED;
-    const double *restrict x = s->x, *restrict y = s->y, *restrict rad = s->rad;
-    const double *restrict vx = s->vex, *restrict vy = s->vey, *restrict m = s->mass;
-    double *restrict fx = s->fx, *restrict fy = s->fy;
-    acc_t a = {0};
-    for (long i = 0; i < s->n; i++) {
-        const double xi = x[i], yi = y[i], ri = rad[i], vxi = vx[i], vyi = vy[i];
-        double fxi = 0, fyi = 0;
-        for (long k = nl->start[i]; k < nl->start[i + 1]; k++) {
-            const long j = nl->nbr[k];
-            double dx = xi - x[j], dy = yi - y[j], dvs = 0;
+    uint64_t a, b;
+    memcpy(&a, hx + k, sizeof a);
+    memcpy(&b, hy + k, sizeof b);
+    return ((a | b) << 1) != 0;
+}
+
+/* First pass over pairs k0..k1: keep those in contact in cand[] (returns how many), and with
+ * friction the pairs out of contact that still hold a spring in opened[] (*nopen).  The
+ * Lees-Edwards image is rh_le_image()'s (state.h), written with the x wrap inside the rare
+ * branch of the sheared image: x lies in [0, L), so dx needs one wrap except after the
+ * image offset. */
+static inline __attribute__((always_inline)) int find_contacts(const kctx *c, int friction,
+                                                               long k0, long k1,
+                                                               cand_t *restrict cand,
+                                                               long *restrict opened, int *nopen)
+{
+    const double *restrict x = c->x, *restrict y = c->y, *restrict rad = c->rad;
+    const double L = c->L, half = c->half, off = c->off, shift = c->shift;
+    int nb = 0, no = 0;
+    for (long k = k0; k < k1; k++) {
+        const long i = c->own[k], j = c->nbr[k];
+        double dx = x[i] - x[j], dy = y[i] - y[j], dvs = 0.0;
+        if (fabs(dy) > half) { /* rare, and clustered in the first and last rows */
             if (dy > half) {
                 dy -= L, dx -= off, dvs = -shift;
-            } else if (dy < -half) {
+                if (dx < -half) dx += L;
+            } else {
                 dy += L, dx += off, dvs = shift;
+                if (dx > half) dx -= L;
             }
-            /* |dx| < 2L here: two branch-free-friendly wraps instead of rint(dx/L) */
-            dx -= dx > half ? L : 0.0;
-            dx -= dx > half ? L : 0.0;
-            dx += dx < -half ? L : 0.0;
-            dx += dx < -half ? L : 0.0;
-            const double rs = ri + rad[j], r2 = dx * dx + dy * dy;
-            if (r2 >= rs * rs) continue;
-            const double r = sqrt(r2), rinv = 1.0 / r, nx = dx * rinv, ny = dy * rinv;
-            const double delta = rs - r;
-            const double vn = (vxi - vx[j] + dvs) * nx + (vyi - vy[j]) * ny;
-            const double meff = reduced ? m[i] * m[j] / (m[i] + m[j]) : 1.0;
-            const double fn = kn * delta - gn * meff * vn;
-            const double Fx = fn * nx, Fy = fn * ny;
-            fxi += Fx, fyi += Fy;
-            fx[j] -= Fx, fy[j] -= Fy;
-            a.wxx += dx * Fx, a.wyy += dy * Fy, a.wxy += dx * Fy, a.wyx += dy * Fx;
-            a.eel += 0.5 * kn * delta * delta;
-            a.ddash += gn * meff * vn * vn;
-            const double ov = delta / (ri < rad[j] ? ri : rad[j]);
-            if (ov > a.maxov) a.maxov = ov;
-            a.nc++;
         }
-        fx[i] += fxi, fy[i] += fyi;
+        if (fabs(dx) > half) dx -= dx > half ? L : -L; /* across the x boundary: rare too */
+        const double rs = rad[i] + rad[j], r2 = dx * dx + dy * dy;
+        cand->k[nb] = k, cand->i[nb] = i, cand->j[nb] = j;
+        cand->dx[nb] = dx, cand->dy[nb] = dy, cand->dvs[nb] = dvs;
+        const int touch = r2 < rs * rs;
+        nb += touch;
+        if (friction) { /* out of contact with a spring: a contact that opened */
+            opened[no] = k;
+            no += (!touch) & has_spring(c->hx, c->hy, k);
+        }
+    }
+    *nopen = no;
+    return nb;
+}
+
+/* The contacts among the pairs opened[0..no) opened: the spring is forgotten; dissipated
+ * are its energy and the work its last force -k_t xi did on this step's slip (the trapezoid
+ * the integrator applies to it). */
+static inline __attribute__((always_inline)) double open_springs(const kctx *c, conv_t cv,
+                                                                 const long *opened, int no)
+{
+    const double *restrict x = c->x, *restrict y = c->y, *restrict rad = c->rad;
+    double *restrict hx = c->hx, *restrict hy = c->hy;
+    double dfric = 0.0;
+    for (int q = 0; q < no; q++) {
+        const long k = opened[q], i = c->own[k], j = c->nbr[k];
+        double dx = x[i] - x[j], dy = y[i] - y[j];
+        const double dvs = rh_le_image(c->s, &dx, &dy);
+        const double ri = rad[i], rj = rad[j], rs = ri + rj, r2 = dx * dx + dy * dy;
+        const double sx = hx[k], sy = hy[k];
+        const double hrx = c->hvx[i] - c->hvx[j] + dvs, hry = c->hvy[i] - c->hvy[j];
+        const double r = sqrt(r2), hd = cv.slip_at_contact ? 0.5 * (rs - r) : 0.0;
+        const double hws = (ri - hd) * c->hw[i] + (rj - hd) * c->hw[j];
+        const double slip = sx * hrx + sy * hry + hws * (sx * dy - sy * dx) / r;
+        dfric += 0.5 * c->kt * (sx * sx + sy * sy + slip * c->dth);
+        hx[k] = 0.0, hy[k] = 0.0;
+    }
+    return dfric;
+}
+
+#ifdef _OPENMP
+#define RH_STR(x) #x
+#define RH_SIMD(clauses) _Pragma(RH_STR(omp simd clauses))
+#else
+#define RH_SIMD(clauses)
+#endif
+
+/* What the contact law gives each candidate, before it is added to the particles: the
+ * candidates are evaluated in a loop the compiler vectorises (RH_SIMD, OpenMP's simd: the
+ * sums run in vector lanes, fixed when the program is built, so results stay bitwise
+ * reproducible), then added to the particles in their order by a plain loop, since two
+ * candidates may share a particle. */
+typedef struct {
+    double fx[RH_CHUNK], fy[RH_CHUNK], ti[RH_CHUNK], tj[RH_CHUNK], sx[RH_CHUNK], sy[RH_CHUNK];
+} cout_t;
+
+/* The frictionless contact law on the candidates. */
+static inline __attribute__((always_inline)) void normal_contacts(const kctx *c, conv_t cv,
+                                                                  const cand_t *restrict cand,
+                                                                  int nb, acc_t *restrict a)
+{
+    const double *restrict rad = c->rad, *restrict m = c->m;
+    const double *restrict vx = c->vx, *restrict vy = c->vy;
+    double *restrict fx = c->fx, *restrict fy = c->fy;
+    const double kn = c->kn, gn = c->gn;
+    double wxx = 0, wyy = 0, wxy = 0, wyx = 0, eel = 0, ddash = 0, maxov = a->maxov;
+    cout_t out;
+    RH_SIMD(reduction(+ : wxx, wyy, wxy, wyx, eel, ddash) reduction(max : maxov))
+    for (int q = 0; q < nb; q++) {
+        const long i = cand->i[q], j = cand->j[q];
+        const double dx = cand->dx[q], dy = cand->dy[q], ri = rad[i], rj = rad[j];
+        const double r = sqrt(dx * dx + dy * dy), rinv = 1.0 / r;
+        const double delta = ri + rj - r;
+        const double vn = ((vx[i] - vx[j] + cand->dvs[q]) * dx + (vy[i] - vy[j]) * dy) * rinv;
+        const double meff = cv.reduced ? m[i] * m[j] / (m[i] + m[j]) : 1.0;
+        const double fn = kn * delta - gn * meff * vn, fnr = fn * rinv;
+        const double Fx = fnr * dx, Fy = fnr * dy;
+        out.fx[q] = Fx, out.fy[q] = Fy;
+        wxx += dx * Fx, wyy += dy * Fy, wxy += dx * Fy, wyx += dy * Fx;
+        eel += 0.5 * kn * delta * delta;
+        ddash += gn * meff * vn * vn;
+        const double ov = delta / (ri < rj ? ri : rj);
+        maxov = ov > maxov ? ov : maxov;
+    }
+    for (int q = 0; q < nb; q++) {
+        const long i = cand->i[q], j = cand->j[q];
+        fx[i] += out.fx[q], fy[i] += out.fy[q];
+        fx[j] -= out.fx[q], fy[j] -= out.fy[q];
+    }
+    a->wxx += wxx, a->wyy += wyy, a->wxy += wxy, a->wyx += wyx, a->eel += eel;
+    a->ddash += ddash, a->maxov = maxov;
+    a->nc += nb;
+}
+
+/* The frictional contact law on the candidates.  In 2D the tangent plane is the line along
+ * t = (n_y, -n_x), so the tangential quantities are numbers along t: the slip velocity is
+ * v_t = (v_r.t + a_i w_i + a_j w_j) t, the spring rotated into the tangent plane with its
+ * length is xi <- sign(xi.t) |xi| t (what the projection and rescaling of the header comment
+ * give; a spring normal to the tangent is forgotten, as there), and the spring, its
+ * increment and the capped force are the scalars s, ds, f_t along t.  The stored spring is
+ * the vector s t.  The torque -a (n x F_t)_z is +a f_t. */
+static inline __attribute__((always_inline)) void frictional_contacts(const kctx *c, conv_t cv,
+                                                                      const cand_t *restrict cand,
+                                                                      int nb, acc_t *restrict a)
+{
+    const double *restrict rad = c->rad, *restrict m = c->m;
+    const double *restrict vx = c->vx, *restrict vy = c->vy, *restrict w = c->w;
+    const double *restrict hvx = c->hvx, *restrict hvy = c->hvy, *restrict hw = c->hw;
+    double *restrict hx = c->hx, *restrict hy = c->hy;
+    double *restrict fx = c->fx, *restrict fy = c->fy, *restrict tq = c->tq;
+    const double kn = c->kn, gn = c->gn, kt = c->kt, gt = cv.tdash ? c->gt : 0.0, mu = c->mu;
+    const double kt_inv = c->kt_inv, dth = c->dth, mid = c->mid;
+    double wxx = 0, wyy = 0, wxy = 0, wyx = 0, eel = 0, ddash = 0, dfric = 0, nsd = 0;
+    double maxov = a->maxov;
+    cout_t out;
+    RH_SIMD(reduction(+ : wxx, wyy, wxy, wyx, eel, ddash, dfric, nsd) reduction(max : maxov))
+    for (int q = 0; q < nb; q++) {
+        const long k = cand->k[q], i = cand->i[q], j = cand->j[q];
+        const double dx = cand->dx[q], dy = cand->dy[q], dvs = cand->dvs[q];
+        const double ri = rad[i], rj = rad[j];
+        /* the projections on n and t are taken with r_ij and scaled by 1/r afterwards, so
+         * that they are computed while the square root and the division run */
+        const double r = sqrt(dx * dx + dy * dy), rinv = 1.0 / r;
+        const double delta = ri + rj - r;
+        const double vrx = vx[i] - vx[j] + dvs, vry = vy[i] - vy[j];
+        const double vn = (vrx * dx + vry * dy) * rinv;
+        const double meff = cv.reduced ? m[i] * m[j] / (m[i] + m[j]) : 1.0;
+        const double fn = kn * delta - gn * meff * vn;
+        /* slip velocity at the contact point, along t */
+        const double li = cv.slip_at_contact ? ri - 0.5 * delta : ri;
+        const double lj = cv.slip_at_contact ? rj - 0.5 * delta : rj;
+        const double vt = (vrx * dy - vry * dx) * rinv + li * w[i] + lj * w[j];
+        /* the spring in the current tangent plane, with its length: the sign of xi.t */
+        const double sx0 = hx[k], sy0 = hy[k], st = sx0 * dy - sy0 * dx;
+        const double s0 = st != 0.0 ? copysign(sqrt(sx0 * sx0 + sy0 * sy0), st) : 0.0;
+        /* the spring grows by the slip over the step, which the half-step velocities
+         * give (the positions moved with them); v(t+dt) here would make the spring, and
+         * with it the frictional dynamics and the energy budget, first order in dt */
+        const double hrx = hvx[i] - hvx[j] + dvs, hry = hvy[i] - hvy[j];
+        const double hn = (hrx * dx + hry * dy) * rinv, ht = (hrx * dy - hry * dx) * rinv;
+        /* the levers at t+dt/2 too: delta(t+dt/2) = delta + hn dt/2 to first order */
+        const double hd = cv.slip_at_contact ? 0.5 * mid * hn : 0.0;
+        const double hws = (li - hd) * hw[i] + (lj - hd) * hw[j];
+        /* predict: the slip measured along the tangent at t+dt/2, t + (v.t) dt/(2r) n to
+         * first order, not at t+dt (the midpoint rule; LAMMPS uses t+dt) */
+        const double hm = mid * ht * hn * rinv;
+        const double ds = (ht + hws + hm) * dth;
+        const double trial = s0 + ds;
+        const double gtm = gt * meff;
+        const double ftr = cv.tdash ? -kt * trial - gtm * vt : -kt * trial;
+        const double fcrit = mu * (cv.cap_total ? fabs(fn) : kn * delta);
+        /* sliding: the force capped, the spring set to give it; removed is espring -
+         * e_after - k_t ds (trial - sp)/2, which with trial = s0 + ds is k_t (s0 + sp)(trial -
+         * sp)/2, free of the cancellation */
+        const int slide = fabs(ftr) > fcrit;
+        const double ftc = copysign(fcrit, ftr);
+        const double spc = cv.tdash ? -(ftc + gtm * vt) * kt_inv : -ftc * kt_inv;
+        const double ft = slide ? ftc : ftr, sp = slide ? spc : trial;
+        dfric += slide ? 0.5 * kt * (s0 + sp) * (trial - sp) : 0.0;
+        nsd += slide ? 1.0 : 0.0;
+        if (cv.tdash) ddash += slide ? 0.0 : gtm * vt * vt;
+        /* the stored spring s t, and F = F_n n + f_t t */
+        const double spr = sp * rinv;
+        out.sx[q] = spr * dy, out.sy[q] = -spr * dx;
+        const double fnr = fn * rinv, ftrr = ft * rinv;
+        const double Fx = fnr * dx + ftrr * dy, Fy = fnr * dy - ftrr * dx;
+        out.fx[q] = Fx, out.fy[q] = Fy;
+        out.ti[q] = (cv.torque_at_contact ? ri - 0.5 * delta : ri) * ft;
+        out.tj[q] = (cv.torque_at_contact ? rj - 0.5 * delta : rj) * ft;
+        wxx += dx * Fx, wyy += dy * Fy, wxy += dx * Fy, wyx += dy * Fx;
+        eel += 0.5 * kn * delta * delta + 0.5 * kt * sp * sp;
+        ddash += gn * meff * vn * vn;
+        const double ov = delta / (ri < rj ? ri : rj);
+        maxov = ov > maxov ? ov : maxov;
+    }
+    /* onto the particles and the pairs, in the order of the candidates */
+    for (int q = 0; q < nb; q++) {
+        const long k = cand->k[q], i = cand->i[q], j = cand->j[q];
+        hx[k] = out.sx[q], hy[k] = out.sy[q];
+        fx[i] += out.fx[q], fy[i] += out.fy[q], tq[i] += out.ti[q];
+        fx[j] -= out.fx[q], fy[j] -= out.fy[q], tq[j] += out.tj[q];
+    }
+    a->wxx += wxx, a->wyy += wyy, a->wxy += wxy, a->wyx += wyx, a->eel += eel;
+    a->ddash += ddash, a->dfric += dfric, a->maxov = maxov, a->ns += (long)nsd;
+    a->nc += nb;
+}
+
+/* One thread's part: pairs k0..k1 in chunks. */
+static inline __attribute__((always_inline)) void pair_range(const kctx *c, conv_t cv,
+                                                             int friction, long k0, long k1,
+                                                             acc_t *a)
+{
+    cand_t cand;
+    long opened[RH_CHUNK];
+    for (long c0 = k0; c0 < k1; c0 += RH_CHUNK) {
+        const long c1 = c0 + RH_CHUNK < k1 ? c0 + RH_CHUNK : k1;
+        int no;
+        const int nb = find_contacts(c, friction, c0, c1, &cand, opened, &no);
+        if (friction) {
+            if (no) a->dfric += open_springs(c, cv, opened, no);
+            frictional_contacts(c, cv, &cand, nb, a);
+        } else {
+            normal_contacts(c, cv, &cand, nb, a);
+        }
+    }
+}
+
+static const conv_t paper = {.reduced = 0, .torque_at_contact = 1, .slip_at_contact = 1,
+                             .cap_total = 1, .tdash = 0};
+
+/* Dispatch: the paper's conventions with constant switches, anything else generic. */
+RH_CLONES static void run_range(const kctx *c, conv_t cv, int friction, long k0, long k1, acc_t *a)
+{
+    const int is_paper = cv.reduced == paper.reduced &&
+                         cv.torque_at_contact == paper.torque_at_contact &&
+                         cv.slip_at_contact == paper.slip_at_contact &&
+                         cv.cap_total == paper.cap_total && cv.tdash == paper.tdash;
+    if (friction) {
+        if (is_paper)
+            pair_range(c, paper, 1, k0, k1, a);
+        else
+            pair_range(c, cv, 1, k0, k1, a);
+    } else {
+        if (!cv.reduced)
+            pair_range(c, paper, 0, k0, k1, a);
+        else
+            pair_range(c, cv, 0, k0, k1, a);
+    }
+}
+
+/* Threads the force loop uses: as many as asked for and have buffers. */
+int rh_contact_threads(const rh_sim *s)
+{
+    const int nth = s->nthreads < s->nl.nscr ? s->nthreads : s->nl.nscr;
+    return nth > 1 ? nth : 1;
+}
+
+void rh_contact_part(rh_sim *s, int t, int nth, double dth, rh_cacc *acc)
+{
+    const rh_params *p = &s->p;
+    rh_nlist *nl = &s->nl;
+    const long n = s->n, np = nl->npairs;
+    const conv_t cv = {.reduced = p->dashpot == RH_DASHPOT_REDUCED,
+                       /* lever of the torque, and lever of the spin in the slip velocity:
+                        * the same one (contact: R - delta/2, radius: R) makes the contact's
+                        * work on the spins exactly the spring's and dashpot's, so the energy
+                        * budget closes; LAMMPS granular mixes them */
+                       .torque_at_contact = p->arm != RH_ARM_RADIUS,
+                       .slip_at_contact = p->arm == RH_ARM_CONTACT,
+                       .cap_total = p->coulomb == RH_COULOMB_TOTAL,
+                       .tdash = p->gt > 0.0};
+    kctx c = {
+        .s = s, .x = s->x, .y = s->y, .rad = s->rad, .m = s->mass,
+        .vx = s->vex, .vy = s->vey, .w = s->wex,
+        .hvx = s->vx, .hvy = s->vy, .hw = s->w, /* may alias vx, vy, w: read only */
+        .start = nl->start, .own = nl->own, .nbr = nl->nbr, .hx = nl->hx, .hy = nl->hy,
+        .L = s->L, .half = 0.5 * s->L, .off = s->offset, .shift = s->gdot * s->L,
+        .kn = p->kn, .gn = p->gn, .kt = p->kt, .gt = p->gt, .mu = p->mu,
+        .kt_inv = p->kt > 0 ? 1.0 / p->kt : 0.0, .dth = dth,
+        .mid = p->veval == RH_VEVAL_PREDICT ? 0.5 * dth : 0.0,
+    };
+    if (nth == 1) {
+        c.fx = s->fx, c.fy = s->fy, c.tq = s->tq;
+    } else {
+        c.fx = nl->tforce + (size_t)t * 3 * (size_t)n;
+        c.fy = c.fx + n, c.tq = c.fy + n;
+    }
+    memset(c.fx, 0, (size_t)n * sizeof(double));
+    memset(c.fy, 0, (size_t)n * sizeof(double));
+    memset(c.tq, 0, (size_t)n * sizeof(double));
+    memset(acc, 0, sizeof *acc);
+    run_range(&c, cv, p->mu > 0.0, np * t / nth, np * (t + 1) / nth, acc);
+}
+
+void rh_contact_finish(rh_sim *s, const rh_cacc *part, int nth)
+{
+    acc_t a = part[0];
+    for (int t = 1; t < nth; t++) {
+        a.wxx += part[t].wxx, a.wyy += part[t].wyy, a.wxy += part[t].wxy, a.wyx += part[t].wyx;
+        a.eel += part[t].eel, a.ddash += part[t].ddash, a.dfric += part[t].dfric;
+        a.maxov = part[t].maxov > a.maxov ? part[t].maxov : a.maxov;
+        a.nc += part[t].nc, a.ns += part[t].ns;
     }
     finish(s, &a);
 }
 
-static void frictional(rh_sim *s, double dth)
+void rh_contact_sum(rh_sim *s, int nth, long i0, long i1)
 {
-    const rh_params *p = &s->p;
-    const rh_nlist *nl = &s->nl;
-    const double kn = p->kn, gn = p->gn, kt = p->kt, gt = p->gt, mu = p->mu;
-    const double L = s->L, half = 0.5 * L, off = s->offset, shift = s->gdot * L;
-    const int reduced = p->dashpot == RH_DASHPOT_REDUCED;
-    /* lever of the torque, and lever of the spin in the slip velocity: the same one
-     * (contact: R - delta/2, radius: R) makes the contact's work on the spins exactly the
-     * spring's and dashpot's, so the energy budget closes; LAMMPS granular mixes them */
-    const int torque_at_contact = p->arm != RH_ARM_RADIUS;
-    const int slip_at_contact = p->arm == RH_ARM_CONTACT;
-    const int cap_total = p->coulomb == RH_COULOMB_TOTAL;
-    const double *restrict x = s->x, *restrict y = s->y, *restrict rad = s->rad;
-    const double *restrict vx = s->vex, *restrict vy = s->vey, *restrict w = s->wex;
-    /* the lab velocities: v(t+dt/2) inside a step (read only; may alias vx, vy, w) */
-    const double *restrict hvx = s->vx, *restrict hvy = s->vy, *restrict hw = s->w;
-    const double *restrict m = s->mass;
+    const long n = s->n;
+    const double *restrict b = s->nl.tforce;
     double *restrict fx = s->fx, *restrict fy = s->fy, *restrict tq = s->tq;
-    double *restrict hx = nl->hx, *restrict hy = nl->hy;
-    const double kt_inv = kt > 0 ? 1.0 / kt : 0.0;
-    const double mid = p->veval == RH_VEVAL_PREDICT ? 0.5 * dth : 0.0;
-    acc_t a = {0};
-    for (long i = 0; i < s->n; i++) {
-        const double xi = x[i], yi = y[i], ri = rad[i], vxi = vx[i], vyi = vy[i], wi = w[i];
-        double fxi = 0, fyi = 0, tqi = 0;
-        for (long k = nl->start[i]; k < nl->start[i + 1]; k++) {
-            const long j = nl->nbr[k];
-            double dx = xi - x[j], dy = yi - y[j], dvs = 0;
-            if (dy > half) {
-                dy -= L, dx -= off, dvs = -shift;
-            } else if (dy < -half) {
-                dy += L, dx += off, dvs = shift;
-            }
-            /* |dx| < 2L here: two branch-free-friendly wraps instead of rint(dx/L) */
-            dx -= dx > half ? L : 0.0;
-            dx -= dx > half ? L : 0.0;
-            dx += dx < -half ? L : 0.0;
-            dx += dx < -half ? L : 0.0;
-            const double rj = rad[j], rs = ri + rj, r2 = dx * dx + dy * dy;
-            if (r2 >= rs * rs) { /* open: the contact's spring is forgotten */
-                const double sx = hx[k], sy = hy[k];
-                if (sx != 0.0 || sy != 0.0) {
-                    /* dissipated: its energy, and the work its last force -k_t xi did on
-                     * this step's slip (the trapezoid the integrator applies to it) */
-                    const double hrx = hvx[i] - hvx[j] + dvs, hry = hvy[i] - hvy[j];
-                    const double r = sqrt(r2), hd = slip_at_contact ? 0.5 * (rs - r) : 0.0;
-                    const double hws = (ri - hd) * hw[i] + (rj - hd) * hw[j];
-                    const double slip = sx * hrx + sy * hry + hws * (sx * dy - sy * dx) / r;
-                    a.dfric += 0.5 * kt * (sx * sx + sy * sy + slip * dth);
-                }
-                hx[k] = 0.0, hy[k] = 0.0;
-                continue;
-            }
-            const double r = sqrt(r2), rinv = 1.0 / r, nx = dx * rinv, ny = dy * rinv;
-            const double delta = rs - r;
-            const double vrx = vxi - vx[j] + dvs, vry = vyi - vy[j];
-            const double vn = vrx * nx + vry * ny;
-            const double meff = reduced ? m[i] * m[j] / (m[i] + m[j]) : 1.0;
-            const double fn = kn * delta - gn * meff * vn;
-            /* slip velocity at the contact point */
-            const double li = slip_at_contact ? ri - 0.5 * delta : ri;
-            const double lj = slip_at_contact ? rj - 0.5 * delta : rj;
-            const double ws = li * wi + lj * w[j];
-            const double vtx = vrx - vn * nx + ws * ny, vty = vry - vn * ny - ws * nx;
-            /* keep the spring in the current tangent plane, with its length */
-            double sx = hx[k], sy = hy[k];
-            const double sn = sx * nx + sy * ny;
-            if (sn != 0.0) {
-                const double mag2 = sx * sx + sy * sy;
-                sx -= sn * nx, sy -= sn * ny;
-                const double p2 = sx * sx + sy * sy;
-                const double sc = p2 > 0.0 ? sqrt(mag2 / p2) : 0.0;
-                sx *= sc, sy *= sc;
-            }
-            /* the spring grows by the slip over the step, which the half-step velocities
-             * give (the positions moved with them); v(t+dt) here would make the spring, and
-             * with it the frictional dynamics and the energy budget, first order in dt */
-            const double hrx = hvx[i] - hvx[j] + dvs, hry = hvy[i] - hvy[j];
-            const double hn = hrx * nx + hry * ny;
-            /* the levers at t+dt/2 too: delta(t+dt/2) = delta + hn dt/2 to first order */
-            const double hd = slip_at_contact ? 0.5 * mid * hn : 0.0;
-            const double hws = (li - hd) * hw[i] + (lj - hd) * hw[j];
-            /* predict: the slip measured along the tangent at t+dt/2, t + (v.t) dt/(2r) n to
-             * first order, not at t+dt (the midpoint rule; LAMMPS uses t+dt) */
-            const double hm = mid * (hrx * ny - hry * nx) * hn * rinv;
-            const double ix = (hrx - hn * nx + (hws + hm) * ny) * dth;
-            const double iy = (hry - hn * ny - (hws + hm) * nx) * dth;
-            sx += ix, sy += iy;
-            const double gtm = gt * meff;
-            double ftx = -kt * sx - gtm * vtx, fty = -kt * sy - gtm * vty;
-            const double fcrit = mu * (cap_total ? fabs(fn) : kn * delta);
-            const double ft2 = ftx * ftx + fty * fty;
-            double espring = 0.5 * kt * (sx * sx + sy * sy);
-            if (ft2 > fcrit * fcrit) {
-                const double ratio = fcrit / sqrt(ft2), tx = sx, ty = sy;
-                ftx *= ratio, fty *= ratio;
-                sx = -(ftx + gtm * vtx) * kt_inv, sy = -(fty + gtm * vty) * kt_inv;
-                const double e_after = 0.5 * kt * (sx * sx + sy * sy);
-                a.dfric += espring - e_after - 0.5 * kt * (ix * (tx - sx) + iy * (ty - sy));
-                espring = e_after;
-                a.ns++;
-            } else {
-                a.ddash += gtm * (vtx * vtx + vty * vty);
-            }
-            hx[k] = sx, hy[k] = sy;
-            const double Fx = fn * nx + ftx, Fy = fn * ny + fty;
-            const double nxf = nx * fty - ny * ftx; /* (n x F_t)_z */
-            const double ai = torque_at_contact ? ri - 0.5 * delta : ri;
-            const double aj = torque_at_contact ? rj - 0.5 * delta : rj;
-            fxi += Fx, fyi += Fy, tqi -= ai * nxf;
-            fx[j] -= Fx, fy[j] -= Fy, tq[j] -= aj * nxf;
-            a.wxx += dx * Fx, a.wyy += dy * Fy, a.wxy += dx * Fy, a.wyx += dy * Fx;
-            a.eel += 0.5 * kn * delta * delta + espring;
-            a.ddash += gn * meff * vn * vn;
-            const double ov = delta / (ri < rj ? ri : rj);
-            if (ov > a.maxov) a.maxov = ov;
-            a.nc++;
-        }
-        fx[i] += fxi, fy[i] += fyi, tq[i] += tqi;
+    for (long i = i0; i < i1; i++) fx[i] = b[i], fy[i] = b[n + i], tq[i] = b[2 * n + i];
+    for (int u = 1; u < nth; u++) {
+        const double *restrict c = b + (size_t)u * 3 * (size_t)n;
+        for (long i = i0; i < i1; i++) fx[i] += c[i], fy[i] += c[n + i], tq[i] += c[2 * n + i];
     }
-    finish(s, &a);
 }
 
 static void contact_forces(rh_sim *s, double dth)
 {
-    size_t bytes = (size_t)s->n * sizeof(double);
-    memset(s->fx, 0, bytes);
-    memset(s->fy, 0, bytes);
-    memset(s->tq, 0, bytes);
-    if (s->p.mu > 0.0)
-        frictional(s, dth);
-    else
-        frictionless(s);
+    const long n = s->n;
+    if (!s->nl.own_ok && rh_nlist_owners(s) < 0) {
+        /* no memory for the owners of a list that came from outside: no forces, and an
+         * overlap the integrator reports as trouble */
+        memset(s->fx, 0, (size_t)n * sizeof(double));
+        memset(s->fy, 0, (size_t)n * sizeof(double));
+        memset(s->tq, 0, (size_t)n * sizeof(double));
+        acc_t a = {.maxov = INFINITY};
+        finish(s, &a);
+        return;
+    }
+    const int nth = rh_contact_threads(s);
+    acc_t part[nth];
+    if (nth == 1) {
+        rh_contact_part(s, 0, 1, dth, &part[0]);
+    } else {
+#ifdef RHEOD_HAVE_OPENMP
+#pragma omp parallel num_threads(nth)
+        {
+            const int t = omp_get_thread_num();
+            rh_contact_part(s, t, nth, dth, &part[t]);
+#pragma omp barrier
+            rh_contact_sum(s, nth, n * t / nth, n * (t + 1) / nth);
+        }
+#endif
+    }
+    rh_contact_finish(s, part, nth);
 }
 
 void rh_contact_forces(rh_sim *s)

@@ -15,12 +15,30 @@
  * only first-order accurate.
  * veval=predict (the default) uses v_e = v(t) + dt f(t)/m, which differs from v(t+dt) by
  * O(dt^2) and makes the scheme second order for the dissipative forces too; veval=half
- * reproduces LAMMPS. */
+ * reproduces LAMMPS.
+ *
+ * The two particle loops are written once, inline, with the switches (rotation, predicted
+ * velocities) as arguments that each caller fixes, so the compiler drops what a scene does
+ * not need.  With threads each loop runs over consecutive slot ranges, one per thread, and
+ * the per-thread partial sums (maximum displacement, kinetic stress, energies) are combined
+ * in thread order: bitwise reproducible for a given thread count. */
 #include <math.h>
 #include <stdio.h>
 
+#ifdef RHEOD_HAVE_OPENMP
+#include <omp.h>
+#endif
+
 #include "error.h"
 #include "state.h"
+
+/* The hot loops are built twice, for x86-64 and for AVX2 (without FMA: no contraction, so
+ * the same operations round the same way), and the loader picks by the processor. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(RHEOD_NO_CLONES)
+#define RH_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define RH_CLONES
+#endif
 
 static inline void kahan_add(double *sum, double *c, double v)
 {
@@ -29,108 +47,247 @@ static inline void kahan_add(double *sum, double *c, double v)
     *sum = t;
 }
 
+/* The loops are branch-free so that the compiler vectorises them (RH_SIMD: OpenMP's simd,
+ * which also lets it split the sums and maxima into vector lanes; the lane count is fixed
+ * when the program is built, so results stay bitwise reproducible; core/CMakeLists.txt
+ * compiles this file with -fno-trapping-math, without which the selects would be branches:
+ * it changes no result).  Rare events (a particle out of the box after the wrap: a runaway
+ * or NaN) are detected from the sums and dealt with in a separate pass. */
+#ifdef _OPENMP
+#define RH_STR(x) #x
+#define RH_SIMD(clauses) _Pragma(RH_STR(omp simd clauses))
+#else
+#define RH_SIMD(clauses)
+#endif
+
+/* What the first loop finds: the largest squared non-affine displacement since the list
+ * build, the largest squared displacement relative to the flow in this step (each
+ * particle's is left in s->tmp, for the trouble report), their sum, which is not finite
+ * when a particle became NaN, and how many particles left the box (to be wrapped). */
+typedef struct {
+    double dmax2, jump2, jsum, outside;
+} drift_t;
+
+/* Half kick with f(t), drift, displacement bookkeeping, predicted velocities; slots
+ * i0..i1.  The Lees-Edwards wrap is left to wrap(): only a few particles per thousand
+ * steps cross the box's edges. */
+static inline __attribute__((always_inline)) void kick_drift(rh_sim *s, long i0, long i1, int rot,
+                                                             int predict, drift_t *out)
+{
+    const double dt = s->p.dt, hdt = 0.5 * dt, L = s->L, gdot = s->gdot;
+    double *restrict x = s->x, *restrict y = s->y, *restrict vx = s->vx, *restrict vy = s->vy;
+    double *restrict w = s->w, *restrict ax = s->ax, *restrict ay = s->ay, *restrict j2o = s->tmp;
+    const double *restrict fx = s->fx, *restrict fy = s->fy, *restrict tq = s->tq;
+    const double *restrict minv = s->minv, *restrict iinv = s->iinv;
+    double *restrict vex = s->vex, *restrict vey = s->vey, *restrict wex = s->wex;
+    double dmax2 = out->dmax2, jump2 = 0.0, jsum = 0.0, outside = 0.0;
+    RH_SIMD(reduction(max : dmax2, jump2) reduction(+ : jsum, outside))
+    for (long i = i0; i < i1; i++) {
+        const double c = hdt * minv[i], fxi = fx[i], fyi = fy[i];
+        const double vxi = vx[i] + c * fxi, vyi = vy[i] + c * fyi;
+        const double jx = (vxi - gdot * y[i]) * dt, jy = vyi * dt, j2 = jx * jx + jy * jy;
+        const double xi = x[i] + vxi * dt, yi = y[i] + vyi * dt;
+        j2o[i] = j2;
+        jsum += j2;
+        jump2 = j2 > jump2 ? j2 : jump2;
+        const double axi = ax[i] + jx, ayi = ay[i] + jy, d2 = axi * axi + ayi * ayi;
+        ax[i] = axi, ay[i] = ayi;
+        dmax2 = d2 > dmax2 ? d2 : dmax2;
+        outside += xi < 0.0 || xi >= L || yi < 0.0 || yi >= L ? 1.0 : 0.0;
+        x[i] = xi, y[i] = yi, vx[i] = vxi, vy[i] = vyi;
+        if (predict) vex[i] = vxi + c * fxi, vey[i] = vyi + c * fyi;
+        if (rot) {
+            const double ci = hdt * iinv[i], wi = w[i] + ci * tq[i];
+            w[i] = wi;
+            if (predict) wex[i] = wi + ci * tq[i];
+        }
+    }
+    out->dmax2 = dmax2, out->jump2 = jump2, out->jsum = jsum, out->outside = outside;
+}
+
+/* The Lees-Edwards wrap of the particles that left the box in the drift: out through the
+ * top, in at the bottom behind by the offset with v_x - gdot L, and vice versa.  A particle
+ * that is still outside (it moved more than L in one step) or NaN is put back into the box
+ * and flagged as trouble through an infinite jump; returns how many. */
+static long wrap(rh_sim *s)
+{
+    long flagged = 0;
+    const double L = s->L, off = s->offset, shift = s->gdot * s->L, hdt = 0.5 * s->p.dt;
+    const int predict = s->p.veval == RH_VEVAL_PREDICT;
+    for (long i = 0; i < s->n; i++) {
+        double xi = s->x[i], yi = s->y[i];
+        if (xi >= 0.0 && xi < L && yi >= 0.0 && yi < L) continue;
+        if (yi >= L) {
+            yi -= L, xi -= off, s->vx[i] -= shift;
+        } else if (yi < 0.0) {
+            yi += L, xi += off, s->vx[i] += shift;
+            if (yi >= L) yi = nextafter(L, 0.0); /* -tiny + L rounded up to L */
+        }
+        /* after the shift |x| < 3L unless the particle moved more than L */
+        xi += xi < 0.0 ? L : 0.0;
+        xi += xi < 0.0 ? L : 0.0;
+        xi -= xi >= L ? L : 0.0;
+        xi -= xi >= L ? L : 0.0;
+        if (!(xi >= 0.0 && xi < L && yi >= 0.0 && yi < L)) {
+            xi = fmod(fmod(xi, L) + L, L); /* runaway or NaN */
+            yi = fmod(fmod(yi, L) + L, L);
+            if (!(xi >= 0.0 && xi < L)) xi = 0.0;
+            if (!(yi >= 0.0 && yi < L)) yi = 0.0;
+            s->tmp[i] = INFINITY;
+            flagged++;
+        }
+        s->x[i] = xi, s->y[i] = yi;
+        if (predict) s->vex[i] = s->vx[i] + hdt * s->minv[i] * s->fx[i];
+    }
+    return flagged;
+}
+
+/* What the second loop sums: the kinetic stress and energies at t+dt. */
+typedef struct {
+    double kxx, kyy, kxy, er, u2, ddrag;
+} kin_t;
+
+/* Drag, second half kick, kinetic sums; slots i0..i1. */
+static inline __attribute__((always_inline)) void drag_kick(rh_sim *s, long i0, long i1, int rot,
+                                                            kin_t *out)
+{
+    const double hdt = 0.5 * s->p.dt, gdot = s->gdot, zeta = s->p.zeta;
+    const double *restrict vex = s->vex, *restrict vey = s->vey, *restrict y = s->y;
+    const double *restrict mass = s->mass, *restrict minv = s->minv, *restrict iinv = s->iinv;
+    const double *restrict tq = s->tq;
+    double *restrict fx = s->fx, *restrict fy = s->fy;
+    double *restrict vx = s->vx, *restrict vy = s->vy, *restrict w = s->w;
+    double kxx = 0, kyy = 0, kxy = 0, er = 0, u2 = 0, ddrag = 0;
+    RH_SIMD(reduction(+ : kxx, kyy, kxy, er, u2, ddrag))
+    for (long i = i0; i < i1; i++) {
+        const double yi = y[i], uex = vex[i] - gdot * yi, uey = vey[i];
+        const double fxi = fx[i] - zeta * uex, fyi = fy[i] - zeta * uey;
+        fx[i] = fxi, fy[i] = fyi;
+        ddrag += uex * uex + uey * uey;
+        const double c = hdt * minv[i], vxi = vx[i] + c * fxi, vyi = vy[i] + c * fyi;
+        vx[i] = vxi, vy[i] = vyi;
+        if (rot) {
+            const double wi = w[i] + hdt * iinv[i] * tq[i];
+            w[i] = wi;
+            er += wi * wi / iinv[i];
+        }
+        const double ux = vxi - gdot * yi, uy = vyi, mi = mass[i];
+        kxx += mi * ux * ux;
+        kyy += mi * uy * uy;
+        kxy += mi * ux * uy;
+        u2 += ux * ux + uy * uy;
+    }
+    *out = (kin_t){kxx, kyy, kxy, er, u2, ddrag};
+}
+
+RH_CLONES static void kick_drift_range(rh_sim *s, long i0, long i1, drift_t *out)
+{
+    const int rot = s->p.mu > 0.0, predict = s->p.veval == RH_VEVAL_PREDICT;
+    if (rot && predict)
+        kick_drift(s, i0, i1, 1, 1, out);
+    else if (rot)
+        kick_drift(s, i0, i1, 1, 0, out);
+    else if (predict)
+        kick_drift(s, i0, i1, 0, 1, out);
+    else
+        kick_drift(s, i0, i1, 0, 0, out);
+}
+
+RH_CLONES static void drag_kick_range(rh_sim *s, long i0, long i1, kin_t *out)
+{
+    if (s->p.mu > 0.0)
+        drag_kick(s, i0, i1, 1, out);
+    else
+        drag_kick(s, i0, i1, 0, out);
+}
+
+/* Between the drift and the forces, by one thread: the threads' displacement sums, the
+ * wrap, who jumped (before a rebuild re-sorts the slots: s->tmp holds the jumps), the list.
+ * Returns 0 or the rebuild's error. */
+static int between(rh_sim *s, const drift_t *dr, int nth, double *jump2_out, long *jumper)
+{
+    const double skin2 = s->p.skin * s->p.skin;
+    double dmax2 = dr[0].dmax2, jump2 = dr[0].jump2, jsum = dr[0].jsum, outside = dr[0].outside;
+    for (int t = 1; t < nth; t++) {
+        dmax2 = dr[t].dmax2 > dmax2 ? dr[t].dmax2 : dmax2;
+        jump2 = dr[t].jump2 > jump2 ? dr[t].jump2 : jump2;
+        jsum += dr[t].jsum, outside += dr[t].outside;
+    }
+    s->nl.dmax2 = dmax2;
+    if ((outside > 0.0 || !isfinite(jsum)) && wrap(s) > 0) jump2 = INFINITY;
+    *jumper = -1;
+    if (jump2 > skin2)
+        for (long i = 0, best = -1; i < s->n; i++)
+            if (best < 0 || s->tmp[i] > s->tmp[best]) best = i, *jumper = s->tag[i];
+    *jump2_out = jump2;
+    if (rh_nlist_needs_build(s)) return rh_nlist_build(s);
+    /* a list that came from a checkpoint */
+    return !s->nl.own_ok && rh_nlist_owners(s) < 0 ? RH_ENOMEM : 0;
+}
+
 int rh_integrate_step(rh_sim *s)
 {
     const rh_params *p = &s->p;
     const long n = s->n;
-    const double dt = p->dt, hdt = 0.5 * dt, L = s->L, gdot = s->gdot;
-    const int rot = p->mu > 0.0, predict = p->veval == RH_VEVAL_PREDICT;
-    double *restrict x = s->x, *restrict y = s->y, *restrict vx = s->vx, *restrict vy = s->vy;
-    double *restrict w = s->w, *restrict fx = s->fx, *restrict fy = s->fy, *restrict tq = s->tq;
-    const double *restrict minv = s->minv, *restrict iinv = s->iinv;
-    double *restrict ax = s->ax, *restrict ay = s->ay;
+    const double dt = p->dt, L = s->L, gdot = s->gdot;
 
-    /* the box at t+dt; lees=lammps keeps the offset of t for this step's wrap and forces
-     * and advances it after them, as LAMMPS's fix deform does at end_of_step */
-    double off_next = s->offset + gdot * dt * L;
-    if (off_next >= L) off_next -= L;
-    if (off_next < 0.0) off_next += L;
-    if (off_next >= L || off_next < 0.0) off_next = fmod(fmod(off_next, L) + L, L);
-    const int lag = p->lees == RH_LEES_LAMMPS;
-    if (!lag) s->offset = off_next;
-    const double off = s->offset;
+    /* the box at t+dt */
+    double off = s->offset + gdot * dt * L;
+    if (off >= L) off -= L;
+    if (off < 0.0) off += L;
+    if (off >= L || off < 0.0) off = fmod(fmod(off, L) + L, L); /* huge rates only */
+    s->offset = off;
     kahan_add(&s->strain, &s->strain_c, gdot * dt);
     kahan_add(&s->time, &s->time_c, dt);
     s->step++;
     s->nl.strain_since += fabs(gdot * dt);
 
-    double dmax2 = s->nl.dmax2, jump2 = 0.0;
+    /* threads: the force buffers for a new thread count (once), else as many as have them */
+    if (s->nthreads > 1) rh_nlist_scratch(s, s->nthreads);
+    const int nth = rh_contact_threads(s);
+    drift_t dr[nth];
+    rh_cacc acc[nth];
+    kin_t kn[nth];
+    for (int t = 0; t < nth; t++) dr[t] = (drift_t){s->nl.dmax2, 0.0, 0.0, 0.0};
+    double jump2 = 0.0;
     long jumper = -1;
-    for (long i = 0; i < n; i++) {
-        const double c = hdt * minv[i];
-        vx[i] += c * fx[i];
-        vy[i] += c * fy[i];
-        if (rot) w[i] += hdt * iinv[i] * tq[i];
-        const double ux = vx[i] - gdot * y[i], uy = vy[i];
-        x[i] += vx[i] * dt;
-        y[i] += vy[i] * dt;
-        const double jx = ux * dt, jy = uy * dt, j2 = jx * jx + jy * jy;
-        if (j2 > jump2) jump2 = j2, jumper = i;
-        ax[i] += jx;
-        ay[i] += jy;
-        const double d2 = ax[i] * ax[i] + ay[i] * ay[i];
-        if (d2 > dmax2) dmax2 = d2;
-        if (y[i] >= L) {
-            y[i] -= L;
-            x[i] -= off;
-            vx[i] -= gdot * L;
-        } else if (y[i] < 0.0) {
-            y[i] += L;
-            x[i] += off;
-            vx[i] += gdot * L;
-            if (y[i] >= L) y[i] = nextafter(L, 0.0); /* -tiny + L rounded up to L */
+    int rc = 0;
+    if (nth == 1) {
+        kick_drift_range(s, 0, n, &dr[0]);
+        if ((rc = between(s, dr, 1, &jump2, &jumper)) < 0) return rc;
+        rh_contact_part(s, 0, 1, dt, &acc[0]);
+        drag_kick_range(s, 0, n, &kn[0]);
+    } else {
+#ifdef RHEOD_HAVE_OPENMP
+        /* one parallel region per step: the threads wait for each other three times */
+#pragma omp parallel num_threads(nth)
+        {
+            const int t = omp_get_thread_num();
+            const long i0 = n * t / nth, i1 = n * (t + 1) / nth;
+            kick_drift_range(s, i0, i1, &dr[t]);
+#pragma omp barrier
+#pragma omp single
+            rc = between(s, dr, nth, &jump2, &jumper);
+            if (rc == 0) { /* rc is shared and was set before the single's barrier */
+                rh_contact_part(s, t, nth, dt, &acc[t]);
+#pragma omp barrier
+                rh_contact_sum(s, nth, i0, i1);
+                drag_kick_range(s, i0, i1, &kn[t]);
+            }
         }
-        /* after the shift |x| < 3L; a particle faster than L per step is caught below */
-        x[i] += x[i] < 0.0 ? L : 0.0;
-        x[i] += x[i] < 0.0 ? L : 0.0;
-        x[i] -= x[i] >= L ? L : 0.0;
-        x[i] -= x[i] >= L ? L : 0.0;
-        if (!(x[i] >= 0.0 && x[i] < L && y[i] >= 0.0 && y[i] < L)) {
-            x[i] = fmod(fmod(x[i], L) + L, L); /* runaway or NaN: flagged as trouble */
-            y[i] = fmod(fmod(y[i], L) + L, L);
-            if (!(x[i] >= 0.0 && x[i] < L)) x[i] = 0.0;
-            if (!(y[i] >= 0.0 && y[i] < L)) y[i] = 0.0;
-            jump2 = INFINITY, jumper = i;
-        }
-        if (predict) {
-            s->vex[i] = vx[i] + c * fx[i];
-            s->vey[i] = vy[i] + c * fy[i];
-            if (rot) s->wex[i] = w[i] + hdt * iinv[i] * tq[i];
-        }
-    }
-    s->nl.dmax2 = dmax2;
-
-    if (rh_nlist_needs_build(s)) {
-        int rc = rh_nlist_build(s);
+#endif
         if (rc < 0) return rc;
     }
-    rh_contact_forces(s);
-    if (lag) s->offset = off_next;
+    rh_contact_finish(s, acc, nth);
 
     /* drag, second half kick, and the kinetic observables */
-    const double zeta = p->zeta;
-    const double *restrict vex = s->vex, *restrict vey = s->vey;
-    const double *restrict mass = s->mass;
-    double kxx = 0, kyy = 0, kxy = 0, ek = 0, er = 0, u2 = 0, ddrag = 0;
-    for (long i = 0; i < n; i++) {
-        const double uex = vex[i] - gdot * y[i], uey = vey[i];
-        fx[i] -= zeta * uex;
-        fy[i] -= zeta * uey;
-        ddrag += uex * uex + uey * uey;
-        const double c = hdt * minv[i];
-        vx[i] += c * fx[i];
-        vy[i] += c * fy[i];
-        if (rot) {
-            w[i] += hdt * iinv[i] * tq[i];
-            er += w[i] * w[i] / iinv[i];
-        }
-        const double ux = vx[i] - gdot * y[i], uy = vy[i];
-        kxx += mass[i] * ux * ux;
-        kyy += mass[i] * uy * uy;
-        kxy += mass[i] * ux * uy;
-        u2 += ux * ux + uy * uy;
+    kin_t k = kn[0];
+    for (int t = 1; t < nth; t++) {
+        k.kxx += kn[t].kxx, k.kyy += kn[t].kyy, k.kxy += kn[t].kxy;
+        k.er += kn[t].er, k.u2 += kn[t].u2, k.ddrag += kn[t].ddrag;
     }
-    ek = 0.5 * (kxx + kyy);
+    const double kxx = k.kxx, kyy = k.kyy, kxy = k.kxy, er = k.er, u2 = k.u2;
+    const double ek = 0.5 * (kxx + kyy);
     rh_obs *o = &s->obs;
     const double inv_a = 1.0 / (L * L);
     const double wyx = o->pyx * L * L; /* contact virial W_yx */
@@ -144,7 +301,7 @@ int rh_integrate_step(rh_sim *s)
     o->ekin = ek;
     o->erot = 0.5 * er;
     o->etot = o->ekin + o->erot + o->eel;
-    o->diss_drag = zeta * ddrag;
+    o->diss_drag = p->zeta * k.ddrag;
     o->power = -gdot * (kxy + wyx);
     o->dv2 = n ? u2 / (double)n : 0.0;
     o->step = s->step;
@@ -169,7 +326,7 @@ int rh_integrate_step(rh_sim *s)
         snprintf(s->trouble, sizeof s->trouble,
                  "particle %ld moved %.3g relative to the flow in one step (skin %.3g) at step "
                  "%ld",
-                 jumper >= 0 ? s->tag[jumper] : -1L, sqrt(jump2), p->skin, s->step);
+                 jumper, sqrt(jump2), p->skin, s->step);
         return RH_EUNSTABLE;
     }
     return 0;

@@ -2,12 +2,17 @@
  *
  * Build: particles are counting-sorted by cell (row-major), so the force loop walks memory
  * in order; for each particle the 3 rows of cells around it are scanned (the rows across
- * the sheared boundary shifted by the image offset), and partners with a higher slot
- * within rlist = 2 R_max + skin are kept.  The list stays valid while no pair can have
- * come from beyond rlist to within contact range 2 R_max:
+ * the sheared boundary shifted by the image offset; cells are at least rlist = 2 R_max +
+ * skin wide), and partners with a higher slot closer than R_i + R_j + skin are kept: the
+ * cutoff of each pair is its own contact distance plus the skin, which leaves out about a
+ * fifth of the pairs a common cutoff rlist would keep (small-small pairs need 2 R_s + skin
+ * only).  A pair left out was at r >= R_i + R_j + skin at the build; after a strain dgamma
+ * (the affine flow changes separations by at most dgamma |r|) and displacements of at most
+ * d_max relative to the flow it is still out of contact while
+ *     (R_i + R_j + 2 d_max) / (1 - dgamma) < R_i + R_j + skin,
+ * which holds for every pair when it holds for the largest contact distance 2 R_max:
  *     (2 R_max + 2 d_max) / (1 - dgamma) < rlist,
- * d_max the largest displacement relative to the affine flow since the build and dgamma
- * the strain since the build (the affine flow changes separations by at most dgamma|r|).
+ * the rebuild criterion.
  *
  * Tangential springs belong to contacts, not to list slots: before the build the springs
  * of open pairs are gathered by particle tag, after it they are handed to the same pairs
@@ -39,6 +44,8 @@ void rh_nlist_free(rh_nlist *nl)
     free(nl->carry_tag);
     free(nl->carry_hx);
     free(nl->carry_hy);
+    free(nl->own);
+    free(nl->tforce);
     memset(nl, 0, sizeof *nl);
 }
 
@@ -68,6 +75,16 @@ int rh_nlist_needs_build(const rh_sim *s)
     return (rc + 2.0 * sqrt(nl->dmax2)) >= nl->rlist * (1.0 - g);
 }
 
+static int grow_owners(rh_nlist *nl, long cap)
+{
+    if (cap <= nl->own_cap) return 0;
+    int32_t *own = realloc(nl->own, (size_t)cap * sizeof *own);
+    if (!own) return RH_ENOMEM;
+    nl->own = own;
+    nl->own_cap = cap;
+    return 0;
+}
+
 static int grow_pairs(rh_nlist *nl, long need)
 {
     if (need <= nl->cap) return 0;
@@ -76,6 +93,7 @@ static int grow_pairs(rh_nlist *nl, long need)
     int32_t *nbr = realloc(nl->nbr, (size_t)cap * sizeof *nbr);
     if (!nbr) return RH_ENOMEM;
     nl->nbr = nbr;
+    if (grow_owners(nl, cap) < 0) return RH_ENOMEM;
     if (nl->hx) {
         double *hx = realloc(nl->hx, (size_t)cap * sizeof *hx);
         if (!hx) return RH_ENOMEM;
@@ -220,11 +238,26 @@ static int setup_cells(rh_sim *s)
     return 0;
 }
 
-static inline int try_pair(rh_sim *s, long i, long j, double rl2)
+/* Whether the carried-over springs hold one for the pair of tags a, b. */
+static int carried(const rh_nlist *nl, long a, long b)
+{
+    const long lo = a < b ? a : b, hi = a < b ? b : a;
+    for (long c = nl->carry_start[lo]; c < nl->carry_start[lo + 1]; c++)
+        if (nl->carry_tag[c] == hi) return 1;
+    return 0;
+}
+
+/* A pair belongs in the list when closer than R_i + R_j + skin, or, holding a spring, closer
+ * than rlist (rl2 = rlist^2).  In a run the second never adds a pair (a spring belongs to a
+ * contact of the last step); it keeps the springs of contacts that a relaxation without the
+ * contact law (prepare, set-phi) drew apart for a while, as a common cutoff rlist did. */
+static inline int try_pair(rh_sim *s, long i, long j, double skin, double rl2)
 {
     double dx = s->x[i] - s->x[j], dy = s->y[i] - s->y[j];
     rh_le_image(s, &dx, &dy);
-    return dx * dx + dy * dy < rl2;
+    const double cut = s->rad[i] + s->rad[j] + skin, d2 = dx * dx + dy * dy;
+    if (d2 < cut * cut) return 1;
+    return d2 < rl2 && s->nl.hx && carried(&s->nl, s->tag[i], s->tag[j]);
 }
 
 int rh_nlist_build(rh_sim *s)
@@ -236,14 +269,14 @@ int rh_nlist_build(rh_sim *s)
     if ((rc = carry_gather(s)) < 0) return rc;
     if ((rc = sort_by_cell(s)) < 0) return rc;
 
-    double rl = nl->rlist, rl2 = rl * rl, cw = nl->cw, L = s->L;
+    double cw = nl->cw, L = s->L, skin = s->p.skin, rl = nl->rlist, rl2 = rl * rl;
     int ncx = nl->ncx, ncy = nl->ncy;
     long np = 0;
     for (long i = 0; i < n; i++) {
         nl->start[i] = np;
         if (nl->brute) {
             for (long j = i + 1; j < n; j++)
-                if (try_pair(s, i, j, rl2)) {
+                if (try_pair(s, i, j, skin, rl2)) {
                     if (np >= nl->cap && (rc = grow_pairs(nl, np + 1)) < 0) return rc;
                     nl->nbr[np++] = (int32_t)j;
                 }
@@ -272,7 +305,7 @@ int rh_nlist_build(rh_sim *s)
                 long cell = (long)row * ncx + col;
                 for (long j = nl->cell_start[cell]; j < nl->cell_start[cell + 1]; j++) {
                     if (j <= i) continue;
-                    if (try_pair(s, i, j, rl2)) {
+                    if (try_pair(s, i, j, skin, rl2)) {
                         if (np >= nl->cap && (rc = grow_pairs(nl, np + 1)) < 0) return rc;
                         nl->nbr[np++] = (int32_t)j;
                     }
@@ -283,11 +316,43 @@ int rh_nlist_build(rh_sim *s)
     nl->start[n] = np;
     nl->npairs = np;
     (void)L;
+    nl->own_ok = 0;
+    if ((rc = rh_nlist_owners(s)) < 0) return rc;
+    if ((rc = rh_nlist_scratch(s, s->nthreads)) < 0) return rc;
     carry_restore(s);
     memset(s->ax, 0, (size_t)n * sizeof *s->ax);
     memset(s->ay, 0, (size_t)n * sizeof *s->ay);
     nl->dmax2 = 0.0;
     nl->strain_since = 0.0;
     nl->nbuild++;
+    return 0;
+}
+
+int rh_nlist_owners(rh_sim *s)
+{
+    rh_nlist *nl = &s->nl;
+    if (nl->own_ok) return 0;
+    if (grow_owners(nl, nl->npairs > 0 ? nl->npairs : 1) < 0) return RH_ENOMEM;
+    for (long i = 0; i < s->n; i++)
+        for (long k = nl->start[i]; k < nl->start[i + 1]; k++) nl->own[k] = (int32_t)i;
+    nl->own_ok = 1;
+    return 0;
+}
+
+int rh_nlist_scratch(rh_sim *s, int nthreads)
+{
+    rh_nlist *nl = &s->nl;
+    if (nthreads < 1) nthreads = 1;
+    if (nl->nscr_n != s->n) { /* a new sample size: start again */
+        free(nl->tforce);
+        nl->tforce = NULL;
+        nl->nscr = 1;
+        nl->nscr_n = s->n;
+    }
+    if (nthreads <= nl->nscr) return 0;
+    double *t = realloc(nl->tforce, (size_t)nthreads * 3 * (size_t)s->n * sizeof *t);
+    if (!t) return RH_ENOMEM;
+    nl->tforce = t;
+    nl->nscr = nthreads;
     return 0;
 }

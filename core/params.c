@@ -24,7 +24,7 @@ void rh_params_default(rh_params *p)
     p->mu = 1.0;
     p->zeta = 0.1;
     p->dt = 0.01;
-    p->skin = 0.3;
+    p->skin = 0.1; /* from the measured rebuild cost: docs/performance.md */
     p->inertia = 0.5;
     p->seed = 1;
     p->mass_model = RH_MASS_DISC;
@@ -187,4 +187,22 @@ int rh_params_check(const rh_params *p, char *why, size_t whylen)
         return RH_ERANGE;
     }
     return 0;
+}
+
+double rh_dt_advised(const rh_params *p)
+{
+    const double rs = p->r_small, area = M_PI * rs * rs;
+    const double ms = p->density * (p->mass_model == RH_MASS_SPHERE ? 4.0 / 3.0 * rs * area : area);
+    const double meff = 0.5 * ms; /* the lightest pair: two small disks */
+    const double kmax = p->mu > 0.0 && p->kt * (1.0 + 1.0 / p->inertia) > p->kn
+                            ? p->kt * (1.0 + 1.0 / p->inertia)
+                            : p->kn;
+    double dt = 0.1 * M_PI / sqrt(kmax / meff);
+    /* damping rates of the relative motion of the pair, and of a disk against the drag */
+    const double gmass = p->dashpot == RH_DASHPOT_REDUCED ? meff : 1.0;
+    const double rates[3] = {p->gn * gmass / meff, p->mu > 0.0 ? p->gt * gmass / meff : 0.0,
+                             p->zeta / ms};
+    for (int k = 0; k < 3; k++)
+        if (rates[k] > 0.0 && 0.2 / rates[k] < dt) dt = 0.2 / rates[k];
+    return p->veval == RH_VEVAL_HALF ? 0.2 * dt : dt;
 }

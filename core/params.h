@@ -72,5 +72,13 @@ int rh_params_set(rh_params *p, const char *key, const char *value, char *why, s
 void rh_params_get(const rh_params *p, const rh_param_desc *d, char *buf, size_t len);
 /* Cross-parameter checks (r_small <= r_large, skin positive, ...). */
 int rh_params_check(const rh_params *p, char *why, size_t whylen);
+/* The largest time step advised for these parameters (docs/performance.md): a tenth of the
+ * contact duration pi/omega of the lightest pair (two small disks; omega^2 = 2 max(k_n,
+ * k_t (1 + 1/inertia)) / m_small, the normal and the tangential-rotational mode), and at
+ * most 0.2 over each damping rate (normal and tangential dashpot, drag).  Measured for
+ * veval=predict: the mean shear stress and pressure stay within 1% of their dt -> 0 values
+ * (docs/performance.md); veval=half is first order and gets a fifth of it.  The stability
+ * limit is near 4.5 times the advised dt. */
+double rh_dt_advised(const rh_params *p);
 
 #endif

@@ -190,6 +190,8 @@ int rh_sim_set_threads(rh_sim *s, int nthreads)
 #ifdef RHEOD_HAVE_OPENMP
     if (nthreads < 1) nthreads = 1;
     if (nthreads > omp_get_num_procs()) nthreads = omp_get_num_procs();
+    /* the force buffers of the extra threads; without memory fewer threads run */
+    while (nthreads > 1 && rh_nlist_scratch(s, nthreads) < 0) nthreads--;
     s->nthreads = nthreads;
 #else
     (void)nthreads;
@@ -204,6 +206,13 @@ void rh_sim_force_rebuild_every_step(rh_sim *s, int on)
 }
 
 /* ---- the driving programme ---- */
+
+const char *rh_prog_name(int kind)
+{
+    static const char *const names[] = {"idle",   "run",         "ramp",
+                                        "stress", "stress-ramp", "oscillate"};
+    return kind >= RH_PROG_IDLE && kind <= RH_PROG_OSCILLATE ? names[kind] : "?";
+}
 
 static double prog_progress(const rh_sim *s)
 {
@@ -237,33 +246,64 @@ const rh_prog *rh_sim_prog(const rh_sim *s)
     return &s->prog;
 }
 
+static int stress_ok(double v)
+{
+    return isfinite(v) && v >= 0 && v <= 1e6;
+}
+
 int rh_sim_prog_start(rh_sim *s, const rh_prog *prog, char *why, size_t whylen)
 {
     if (!s->prepared) {
         snprintf(why, whylen, "no sample: run `prepare` first");
         return RH_ESTATE;
     }
-    if (prog->until < RH_UNTIL_STEPS || prog->until > RH_UNTIL_EVER ||
-        (prog->until != RH_UNTIL_EVER && !(prog->amount > 0 && isfinite(prog->amount)))) {
+    rh_prog g = *prog;
+    if (g.kind == RH_PROG_OSCILLATE) {
+        const rh_osc *o = &g.osc;
+        if (!(o->period >= RH_OSC_MIN_STEPS && o->gamma0 > 0 && o->cycles >= 1 &&
+              o->skip >= 0 && o->skip < o->cycles && o->gamma0 * o->omega <= 10.0)) {
+            snprintf(why, whylen, "oscillation not set up, or its rate amplitude above 10");
+            return RH_ERANGE;
+        }
+        g.until = RH_UNTIL_STEPS;
+        g.amount = (double)o->cycles * (double)o->period;
+        g.osc.done = 0;
+    }
+    if (g.kind < RH_PROG_IDLE || g.kind > RH_PROG_OSCILLATE || g.until < RH_UNTIL_STEPS ||
+        g.until > RH_UNTIL_EVER ||
+        (g.until != RH_UNTIL_EVER && !(g.amount > 0 && isfinite(g.amount)))) {
         snprintf(why, whylen, "the programme's length must be positive");
         return RH_ERANGE;
     }
-    if (prog->kind == RH_PROG_RAMP) {
-        if (!isfinite(prog->from) || !isfinite(prog->to) || fabs(prog->from) > 10 ||
-            fabs(prog->to) > 10) {
+    if (g.kind == RH_PROG_RAMP) {
+        if (!isfinite(g.from) || !isfinite(g.to) || fabs(g.from) > 10 || fabs(g.to) > 10) {
             snprintf(why, whylen, "ramp rates must lie in [-10, 10]");
             return RH_ERANGE;
         }
-        if (prog->logramp && !(prog->from > 0 && prog->to > 0)) {
+        if (g.logramp && !(g.from > 0 && g.to > 0)) {
             snprintf(why, whylen, "a log ramp needs positive rates");
             return RH_ERANGE;
         }
-        if (prog->until == RH_UNTIL_EVER) {
-            snprintf(why, whylen, "a ramp needs a length (strain=, time= or steps=)");
-            return RH_EINVAL;
-        }
     }
-    rh_prog g = *prog;
+    if (g.kind == RH_PROG_STRESS || g.kind == RH_PROG_STRESS_RAMP) {
+        int rc = rh_ctrl_check(&g.ctrl, why, whylen);
+        if (rc < 0) return rc;
+        double target = g.kind == RH_PROG_STRESS ? g.ctrl.target : g.from;
+        if (!stress_ok(target) || (g.kind == RH_PROG_STRESS_RAMP && !stress_ok(g.to))) {
+            snprintf(why, whylen, "target stresses must lie in [0, 1e6]");
+            return RH_ERANGE;
+        }
+        if (g.kind == RH_PROG_STRESS_RAMP && g.logramp && !(g.from > 0 && g.to > 0)) {
+            snprintf(why, whylen, "a log ramp needs positive stresses");
+            return RH_ERANGE;
+        }
+        rh_ctrl_start(&g.ctrl, target, s->gdot, g.ctrl.sigma_f);
+    }
+    if ((g.kind == RH_PROG_RAMP || g.kind == RH_PROG_STRESS_RAMP) && g.until == RH_UNTIL_EVER) {
+        snprintf(why, whylen, "a ramp needs a length (strain=, time= or steps=)");
+        return RH_EINVAL;
+    }
+    g.ctrl.shifted = s->gdot; /* the particles follow the flow at the current rate */
     g.start_step = s->step;
     g.start_strain = s->strain;
     g.start_time = s->time;
@@ -273,32 +313,68 @@ int rh_sim_prog_start(rh_sim *s, const rh_prog *prog, char *why, size_t whylen)
 
 void rh_sim_prog_stop(rh_sim *s)
 {
+    rh_osc keep = s->prog.osc; /* the last oscillation's moduli stay readable */
     memset(&s->prog, 0, sizeof s->prog);
+    s->prog.osc = keep;
+}
+
+/* Relative change of the motor's rate the particles may lag behind before their velocities
+ * are shifted onto the new flow (see docs/model.md): the velocity kink this leaves at the
+ * Lees-Edwards boundary is below SHIFT_TOL gdot L. */
+#define SHIFT_TOL 1e-3
+
+/* Sets the rate of the next step.  The particles keep their velocities relative to the
+ * flow (as on set-rate) when exact is set or the rate moved by more than SHIFT_TOL since
+ * the last shift; below that the O(N) shift waits and the drag takes up the difference. */
+static void drive_rate(rh_sim *s, double rate, int exact)
+{
+    rh_ctrl *c = &s->prog.ctrl;
+    double d = rate - c->shifted;
+    if (d != 0.0 && (exact || fabs(d) > SHIFT_TOL * fmax(fabs(rate), fabs(c->shifted)))) {
+        double *restrict vx = s->vx;
+        const double *restrict y = s->y;
+        for (long i = 0; i < s->n; i++)
+            vx[i] += d * y[i];
+        c->shifted = rate;
+    }
+    s->gdot = rate;
+}
+
+static double ramp_value(const rh_prog *g, double f)
+{
+    if (f > 1.0) f = 1.0;
+    return g->logramp ? g->from * pow(g->to / g->from, f) : g->from + (g->to - g->from) * f;
 }
 
 int rh_sim_prog_step(rh_sim *s)
 {
     rh_prog *g = &s->prog;
     if (g->kind == RH_PROG_RAMP) {
-        double f = prog_progress(s);
-        if (f > 1.0) f = 1.0;
         /* the particles keep their velocities relative to the flow, as on set-rate: a
          * fast ramp would otherwise leave them off the flow by up to dgdot L */
-        double rate = g->logramp ? g->from * pow(g->to / g->from, f)
-                                 : g->from + (g->to - g->from) * f;
+        double rate = ramp_value(g, prog_progress(s));
         char why[64];
         if (rate != s->gdot) rh_sim_set_rate(s, rate, why, sizeof why);
+    } else if (g->kind == RH_PROG_STRESS || g->kind == RH_PROG_STRESS_RAMP) {
+        if (g->kind == RH_PROG_STRESS_RAMP) g->ctrl.target = ramp_value(g, prog_progress(s));
+        drive_rate(s, rh_ctrl_rate(&g->ctrl), 0);
+    } else if (g->kind == RH_PROG_OSCILLATE) {
+        drive_rate(s, rh_osc_rate(&g->osc, s->p.dt), 1);
     }
     int rc = rh_sim_step(s);
     if (rc < 0) return rc;
+    if (g->kind == RH_PROG_STRESS || g->kind == RH_PROG_STRESS_RAMP)
+        rh_ctrl_update(&g->ctrl, s->obs.sxy, s->p.dt);
+    else if (g->kind == RH_PROG_OSCILLATE)
+        rh_osc_update(&g->osc, s->obs.sxy);
     if (g->kind != RH_PROG_IDLE && g->until != RH_UNTIL_EVER) {
         /* steps are counted exactly; strain and time end on the first step reaching them */
         double f = prog_progress(s);
         if (f >= 1.0 - 1e-12) {
-            if (g->kind == RH_PROG_RAMP && s->gdot != g->to) {
-                char why[64];
+            char why[64];
+            if (g->kind == RH_PROG_RAMP && s->gdot != g->to)
                 rh_sim_set_rate(s, g->to, why, sizeof why);
-            }
+            if (g->kind == RH_PROG_OSCILLATE) drive_rate(s, 0.0, 1);
             rh_sim_prog_stop(s);
             return 1;
         }

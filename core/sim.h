@@ -15,6 +15,7 @@
 #ifndef RH_SIM_H
 #define RH_SIM_H
 
+#include "control.h"
 #include "params.h"
 
 typedef struct rh_sim rh_sim;
@@ -51,7 +52,17 @@ typedef struct rh_view {
 } rh_view;
 
 enum rh_until { RH_UNTIL_STEPS = 0, RH_UNTIL_STRAIN = 1, RH_UNTIL_TIME = 2, RH_UNTIL_EVER = 3 };
-enum rh_prog_kind { RH_PROG_IDLE = 0, RH_PROG_RUN = 1, RH_PROG_RAMP = 2 };
+/* RUN: the current rate; RAMP: the rate from `from` to `to`; STRESS: the rate is the
+ * motor's (control.h) towards ctrl.target; STRESS_RAMP: the same with the target moving
+ * from `from` to `to`; OSCILLATE: gamma(t) = gamma0 sin(omega t) (osc). */
+enum rh_prog_kind {
+    RH_PROG_IDLE = 0,
+    RH_PROG_RUN = 1,
+    RH_PROG_RAMP = 2,
+    RH_PROG_STRESS = 3,
+    RH_PROG_STRESS_RAMP = 4,
+    RH_PROG_OSCILLATE = 5,
+};
 
 /* The driving programme in progress (part of the checkpointed state). */
 typedef struct rh_prog {
@@ -60,9 +71,15 @@ typedef struct rh_prog {
     double amount;    /* steps, strain or time the programme lasts */
     long start_step;  /* where it began */
     double start_strain, start_time;
-    double from, to;  /* ramp end points (shear rates) */
-    int logramp;      /* 1: geometric interpolation in the rate */
+    double from, to;  /* ramp end points (shear rates; stresses for STRESS_RAMP) */
+    int logramp;      /* 1: geometric interpolation in the rate (the stress) */
+    rh_ctrl ctrl;     /* STRESS, STRESS_RAMP: the motor */
+    rh_osc osc;       /* OSCILLATE: the waveform and the moduli; kept after the programme
+                       * ends, until the next one starts */
 } rh_prog;
+
+/* "idle", "run", "ramp", "stress", "stress-ramp", "oscillate" */
+const char *rh_prog_name(int kind);
 
 int rh_sim_new(rh_sim **out, const rh_params *p, char *why, size_t whylen);
 void rh_sim_free(rh_sim *s);
@@ -88,8 +105,16 @@ int rh_sim_step(rh_sim *s);
 const char *rh_sim_trouble(const rh_sim *s);
 
 /* One step of the programme: sets the rate the programme prescribes, steps, and returns 1
- * when the programme finished with this step, 0 while it goes on (or there is none). */
+ * when the programme finished with this step, 0 while it goes on (or there is none).
+ * Under STRESS and STRESS_RAMP the motor then takes the step's stress (control.h).  At the
+ * end of an oscillation the rate is set to 0 (the strain is back where it started); after
+ * the other programmes it stays as it was. */
 int rh_sim_prog_step(rh_sim *s);
+/* Starts prog (its start_* fields are filled in here).  STRESS, STRESS_RAMP: the caller
+ * fills ctrl's settings (rh_ctrl_defaults), ctrl.target (STRESS) or from/to (>= 0), and
+ * ctrl.sigma_f with its best estimate of the stress now (NaN: 0); the motor starts at the
+ * current rate.  OSCILLATE: the caller fills osc with rh_osc_setup at the sample's dt;
+ * until and amount are set here to the cycles' steps. */
 int rh_sim_prog_start(rh_sim *s, const rh_prog *prog, char *why, size_t whylen);
 void rh_sim_prog_stop(rh_sim *s);
 const rh_prog *rh_sim_prog(const rh_sim *s);

@@ -33,6 +33,17 @@ typedef struct rh_nlist {
     long *carry_tag;
     double *carry_hx, *carry_hy;
     long carry_cap;
+    /* derived at each build (scratch): the slot i that owns pair k, so that the force loop
+     * runs over pairs in one flat loop; own_ok is 0 in a fresh sample and after a list came
+     * from outside (a checkpoint), rh_nlist_owners() then derives it from start[] */
+    int32_t *own;
+    long own_cap;
+    int own_ok;
+    /* force buffers of the threads when there are several (3 n doubles each: fx, fy, tq),
+     * summed in thread order after the force loop; nscr of them (1: none), for n = nscr_n */
+    int nscr;
+    long nscr_n;
+    double *tforce;
 } rh_nlist;
 
 struct rh_sim {
@@ -71,6 +82,8 @@ void rh_nlist_free(rh_nlist *nl);
 int rh_nlist_build(rh_sim *s); /* sorts particles by cell, rebuilds, carries history */
 int rh_nlist_needs_build(const rh_sim *s);
 int rh_nlist_history_enable(rh_sim *s, int on);
+int rh_nlist_owners(rh_sim *s);              /* derives own[] when !own_ok */
+int rh_nlist_scratch(rh_sim *s, int nthreads); /* force buffers for nthreads threads */
 
 /* Lees-Edwards minimum image of r_i - r_j; returns the x-velocity shift of j's image
  * relative to j itself (0 or -+gdot*L, to be added to v_i - v_j). */
@@ -98,6 +111,22 @@ static inline double rh_le_image(const rh_sim *s, double *dx, double *dy)
 /* contact.c: evaluates contact forces and torques into fx/fy/tq (which it zeroes first)
  * and fills the contact parts of s->obs. */
 void rh_contact_forces(rh_sim *s);
+/* The same in parts, for a caller that runs its own parallel region: thread t of nth
+ * (nth = rh_contact_threads()) evaluates its share of the pairs (equal consecutive parts of
+ * the list) into its accumulators, which it zeroes first: fx/fy/tq when nth = 1, else its
+ * own buffers nl.tforce + 3 n t, which the caller sums into fx/fy/tq in thread order
+ * (rh_contact_sum(); each thread writes only its own buffer, so no cache line travels
+ * between the cores until the sum), and its sums into acc[t]; rh_contact_finish() makes the
+ * observables of the acc[] of all threads, in thread order.  nl.own must be valid. */
+typedef struct rh_cacc {
+    double wxx, wyy, wxy, wyx, eel, ddash, dfric, maxov;
+    long nc, ns;
+} rh_cacc;
+int rh_contact_threads(const rh_sim *s);
+void rh_contact_part(rh_sim *s, int t, int nth, double dth, rh_cacc *acc);
+void rh_contact_finish(rh_sim *s, const rh_cacc *acc, int nth);
+/* fx/fy/tq of slots i0..i1 as the sum of the nth > 1 threads' buffers, in thread order. */
+void rh_contact_sum(rh_sim *s, int nth, long i0, long i1);
 /* The same at a state set from outside (prepare, set-phi, a given configuration): the
  * springs are taken as they are, without a step's increment (as LAMMPS's setup). */
 void rh_contact_forces_setup(rh_sim *s);

@@ -70,8 +70,9 @@ int rhd_cmd_set_rate(rhd_call *c)
     double v;
     int rc = rhd_arg_double(c, 0, "gdot", -HUGE_VAL, HUGE_VAL, &v);
     if (rc < 0) return rc;
-    if (e->prog_active && rh_sim_prog(e->sim)->kind == RH_PROG_RAMP) {
-        snprintf(c->why, sizeof c->why, "a ramp sets the rate: stop it first");
+    if (e->prog_active && rh_sim_prog(e->sim)->kind != RH_PROG_RUN) {
+        snprintf(c->why, sizeof c->why, "the programme (%s) sets the rate: stop it first",
+                 rh_prog_name(rh_sim_prog(e->sim)->kind));
         return RH_EBUSY;
     }
     if ((rc = rh_sim_set_rate(e->sim, v, c->why, sizeof c->why)) < 0) return rc;

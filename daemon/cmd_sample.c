@@ -187,7 +187,7 @@ int rhd_cmd_status(rhd_call *c)
     proto_kv_double(o, "time", rhd_engine_time(e));
     proto_kv_double(o, "strain", rhd_engine_strain(e));
     proto_kv_double(o, "gdot", v.gdot);
-    proto_kv_str(o, "prog", !e->prog_active ? "idle" : g->kind == RH_PROG_RAMP ? "ramp" : "run");
+    proto_kv_str(o, "prog", !e->prog_active ? "idle" : rh_prog_name(g->kind));
     proto_kv_str(o, "until", e->prog_active ? until_name(g) : "none");
     proto_kv_double(o, "amount", e->prog_active && g->until != RH_UNTIL_EVER ? g->amount : 0.0);
     proto_kv_double(o, "done", e->prog_active ? rh_sim_prog_done(e->sim) : 0.0);
@@ -198,6 +198,7 @@ int rhd_cmd_status(rhd_call *c)
         waiters += p->waiting;
     proto_kv_long(o, "waiters", waiters);
     proto_kv_long(o, "threads", e->threads);
+    rhd_stress_status(e, o); /* target motor sxy_f, under stress control only */
     /* how long this command waited for the simulation thread (held behind a wait: longer) */
     proto_kv_long(o, "queued_us", (long)((uv_hrtime() - e->msg_posted) / 1000));
     if (state == RHD_UNSTABLE) {

@@ -14,8 +14,12 @@ static const char *const k_length[] = {"strain", "steps", "time", NULL};
 static const char *const k_sub[] = {"every", "dstrain", NULL};
 static const char *const k_hist[] = {"bins", "window", NULL};
 static const char *const k_series[] = {"every", NULL};
+static const char *const k_record[] = {"every", "what", NULL};
 static const char *const k_corr[] = {"every", "bins", "width", NULL};
 static const char *const k_getcorr[] = {"xmin", NULL};
+static const char *const k_stress[] = {"strain", "steps", "time", "tau", "gamma", "max", NULL};
+static const char *const k_osc[] = {"amplitude", "freq", "cycles", "skip", NULL};
+static const char *const k_switch[] = {"low", "high", "on", "smooth", "window", NULL};
 
 /* clang-format off */
 static const rhd_cmd table[] = {
@@ -66,6 +70,35 @@ static const rhd_cmd table[] = {
      "stream data records (stress, energy) to this connection"},
     {"unsubscribe", 0, 1, NULL, 0, rhd_cmd_unsubscribe, "[STREAM]",
      "end one stream, or all of this connection's"},
+    /* files (in the data directory) */
+    {"record", 1, 2, k_record, 0, rhd_cmd_record,
+     "start FILE [every=K] [what=stress,energy,positions,velocities,contacts|all] | stop",
+     "record the run to an H5MD file, or stop recording"},
+    {"save", 1, 1, NULL, RHD_CMD_SAMPLE, rhd_cmd_save, "FILE",
+     "write a checkpoint of the sample, its programme and statistics"},
+    {"load", 1, 1, NULL, 0, rhd_cmd_load, "FILE",
+     "replace the sample by a checkpoint's (the running one stays if that fails)"},
+    {"export-lammps", 1, 1, NULL, RHD_CMD_SAMPLE, rhd_cmd_export_lammps, "FILE",
+     "write the configuration as a LAMMPS data file"},
+    {"import-lammps", 1, 1, NULL, 0, rhd_cmd_import_lammps, "FILE",
+     "take the configuration from a LAMMPS data file (same N)"},
+    /* stress control, oscillation, switching (cmd_stress.c) */
+    {"set-stress", 1, 1, k_stress, RHD_CMD_SAMPLE, rhd_cmd_set_stress,
+     "SIGMA [strain=S|steps=K|time=T] [tau=T] [gamma=G] [max=R]",
+     "start a programme under stress control: the rate follows the target SIGMA"},
+    {"ramp-stress", 2, 3, k_stress, RHD_CMD_SAMPLE, rhd_cmd_ramp_stress,
+     "FROM TO strain=S|steps=K|time=T [lin|log] [tau=T] [gamma=G] [max=R]",
+     "start a programme under stress control with the target ramped from FROM to TO"},
+    {"oscillate", 0, 0, k_osc, RHD_CMD_SAMPLE, rhd_cmd_oscillate,
+     "amplitude=GAMMA0 freq=OMEGA cycles=K [skip=N]",
+     "start an oscillatory shear gamma0 sin(omega t) for K cycles"},
+    {"get-moduli", 0, 0, NULL, 0, rhd_cmd_get_moduli, "",
+     "storage and loss moduli G', G'' of the last oscillation, and its harmonics"},
+    {"set-switch", 0, 2, k_switch, 0, rhd_cmd_set_switch,
+     "low=X high=Y|auto|off [on=sxy|rate] [smooth=K] [window=N] [lin]",
+     "thresholds of the solid/fluid switching detector (events switch)"},
+    {"get-switches", 0, 0, NULL, 0, rhd_cmd_get_switches, "",
+     "switching counts and dwell statistics of both states since the last reset"},
     /* analysis */
     {"set-series", 0, 0, k_series, 0, rhd_cmd_set_series, "every=K",
      "series entries (for get-hist) average K steps from now on; the series restart"},
@@ -138,6 +171,7 @@ void rhd_dispatch(rhd_engine *e, rhd_peer *peer, const char *line, size_t len)
     proto_req *req = &e->req;
     proto_out *o = &e->out;
     proto_out_reset(o);
+    rhd_files_command(e, line, len); /* the session's log, before `record start` runs */
     int rc = proto_parse(line, len, req);
     if (rc == PROTO_EMPTY) rc = RH_EINVAL; /* the loop drops blank lines; be safe anyway */
     if (rc < 0) {

@@ -137,6 +137,7 @@ void rhd_engine_reset_stats(rhd_engine *e)
 {
     rh_meas_reset(e->meas, e->sim);
     e->stats_strain0 = rhd_engine_strain(e);
+    rhd_stress_reset(e);
 }
 
 void rhd_engine_prog_started(rhd_engine *e)
@@ -401,7 +402,7 @@ static void finished(rhd_engine *e, int kind)
     rh_view v;
     rh_sim_view(e->sim, &v);
     proto_kv_double(&o, "gdot", v.gdot); /* the rate from now on: a ramp's final rate */
-    proto_kv_str(&o, "prog", kind == RH_PROG_RAMP ? "ramp" : "run");
+    proto_kv_str(&o, "prog", rh_prog_name(kind));
     proto_end(&o);
     rhd_engine_broadcast(e, &o);
     rhd_log("programme finished at step %ld", rhd_engine_step(e));
@@ -418,12 +419,15 @@ static void step(rhd_engine *e)
         return;
     }
     rh_meas_update(e->meas, e->sim);
+    rhd_stress_after_step(e);
+    rhd_files_after_step(e);
     if (e->nsubs) post_records(e);
     if (rc == 1) finished(e, kind);
 }
 
 static void engine_exit(rhd_engine *e)
 {
+    rhd_files_shutdown(e);
     rhd_answer_waits(e, 0, 0);
     char buf[256];
     proto_out o;
@@ -451,6 +455,7 @@ void rhd_engine_main(void *arg)
             step(e);
             release_held(e);
         } else if (atomic_load_explicit(&e->q->in_count, memory_order_acquire) == 0) {
+            rhd_files_idle(e); /* pending recorded samples reach the file before we sleep */
             rhd_inbox_wait(e->q);
         }
     }

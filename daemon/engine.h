@@ -18,6 +18,7 @@
 #include "parse.h"
 #include "queue.h"
 #include "sim.h"
+#include "switch.h"
 
 #define RHD_MAX_STREAMS 8
 /* RECORD blobs allowed in the outbox before the engine drops records at the source (only
@@ -68,6 +69,7 @@ typedef struct rhd_engine {
     proto_req req;
     proto_out out;                  /* the reply being built */
     proto_out rec[RHD_MAX_STREAMS]; /* data records of the current step */
+    rh_switch sw;                   /* switching detector (set-switch, cmd_stress.c) */
 } rhd_engine;
 
 int rhd_engine_init(rhd_engine *e, rhd_queues *q, const rhd_config *cfg, char *why, size_t whylen);

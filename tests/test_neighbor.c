@@ -6,12 +6,12 @@
  *    spin) and in the stress over a few thousand steps with hundreds of rebuilds (a small
  *    skin and a high rate make them frequent).  Springs that were not carried across a
  *    rebuild would show at once.
- * 2. No contact is ever missed: at every step of the criterion run every overlapping pair
- *    (brute force over all pairs) is in the list, and so is every pair closer than 2 R_large,
- *    the guarantee the rebuild criterion gives.
+ * 2. No contact is ever missed: at every step of the criterion run every pair closer than
+ *    its contact distance R_i + R_j (brute force over all pairs) is in the list, the
+ *    guarantee the rebuild criterion gives for the list's cutoff R_i + R_j + skin per pair.
  * 3. Small boxes: lists built with 3 and 4 cells per side, with the all-pairs path (fewer
- *    than 3 cells) and in a larger box hold exactly the pairs within the cutoff found by an
- *    independent brute force over explicit images, for random configurations at offsets 0,
+ *    than 3 cells) and in a larger box hold exactly the pairs within their cutoff
+ *    R_i + R_j + skin found by an independent brute force over explicit images, for random configurations at offsets 0,
  *    just below L and random; the all-pairs path and the cell path agree on the same
  *    configuration; no pair twice, no self pair.
  * 4. A new skin on a live frictional sample (a forced rebuild with another cutoff) leaves the
@@ -48,8 +48,9 @@ static rh_sim *make(long n, double phi, double mu, double gdot, double skin)
 
 /* ---- 1 + 2: trajectories and missed contacts ---- */
 
-/* Every pair closer than its contact distance (and every pair closer than 2 R_large) is in
- * the list.  mark is an n*n stamp matrix; returns the number of missing pairs. */
+/* Every pair closer than its contact distance R_i + R_j is in the list (nclose counts the
+ * pairs closer than 2 R_large, for scale).  mark is an n*n stamp matrix; returns the number
+ * of missing pairs. */
 static long missing_pairs(const rh_sim *s, uint32_t *mark, uint32_t stamp, long *noverlap,
                           long *nclose, double *closest_missing)
 {
@@ -66,9 +67,9 @@ static long missing_pairs(const rh_sim *s, uint32_t *mark, uint32_t stamp, long 
             double dx = s->x[i] - s->x[j], dy = s->y[i] - s->y[j];
             rh_le_image(s, &dx, &dy);
             const double r2 = dx * dx + dy * dy, rs = s->rad[i] + s->rad[j];
-            if (r2 < rc * rc) {
-                (*nclose)++;
-                if (r2 < rs * rs) (*noverlap)++;
+            if (r2 < rc * rc) (*nclose)++;
+            if (r2 < rs * rs) {
+                (*noverlap)++;
                 if (mark[i * n + j] != stamp) {
                     miss++;
                     if (sqrt(r2) < *closest_missing) *closest_missing = sqrt(r2);
@@ -163,8 +164,7 @@ static void test_trajectories(double gdot, double skin, long nsteps)
            (double)noverlap / (double)nsteps_done, (double)nclose / (double)nsteps_done, miss);
     CHECK(noverlap > 100 * nsteps_done, "many contacts checked (%ld)", noverlap);
     CHECK(miss == 0,
-          "no overlapping pair, nor any pair closer than 2 R_large, missing from the "
-          "list at any step (%ld missing, closest %.4g)",
+          "no overlapping pair missing from the list at any step (%ld missing, closest %.4g)",
           miss, closest);
     free(mark), free(bx), free(by);
     rh_sim_free(a), rh_sim_free(b);
@@ -216,8 +216,9 @@ static double image_dist(const rh_sim *s, long i, long j)
 }
 
 /* Compare the list with the brute force; pairs within 1e-12 of the cutoff may go either way.
- * cut: the distance below which pairs are compared (<= rlist). */
-static long compare_pairs(const rh_sim *s, const pair_t *lp, long nlp, double cut, long *nref)
+ * Pairs closer than R_a + R_b + skin are compared: with the list's own skin the list must
+ * hold exactly those, with a smaller one at least those. */
+static long compare_pairs(const rh_sim *s, const pair_t *lp, long nlp, double skin, long *nref)
 {
     const long n = s->n;
     long bad = 0;
@@ -232,11 +233,12 @@ static long compare_pairs(const rh_sim *s, const pair_t *lp, long nlp, double cu
     for (long a = 0; a < n; a++)
         for (long b = a + 1; b < n; b++) {
             double d = image_dist(s, slot[a], slot[b]);
+            const double cut = s->rad[slot[a]] + s->rad[slot[b]] + skin;
             if (fabs(d - cut) < 1e-12) continue;
             int truth = d < cut;
             *nref += truth;
             int listed = inlist[a * n + b];
-            if (cut >= s->nl.rlist) {
+            if (skin >= s->p.skin) {
                 if (listed != truth) bad++;
             } else if (truth && !listed) {
                 bad++;
@@ -305,7 +307,7 @@ static void test_small_boxes(void)
             if (nc != ncells[b] || (!s->nl.brute && s->nl.ncy != nc)) cells_ok = 0;
             long nref;
             long np = list_pairs(s, lp, &dup, &self);
-            bad += compare_pairs(s, lp, np, s->nl.rlist, &nref);
+            bad += compare_pairs(s, lp, np, s->p.skin, &nref);
             nref_tot += nref;
             /* the same configuration through the all-pairs path: a cutoff so large that
              * fewer than 3 cells fit, then restricted to the original cutoff */
@@ -315,7 +317,7 @@ static void test_small_boxes(void)
                 if (s->nl.brute) {
                     long np2 = list_pairs(s, lp2, &dup, &self), nref2;
                     /* the big list holds every pair within the original cutoff ... */
-                    bad_path += compare_pairs(s, lp2, np2, 1.7, &nref2);
+                    bad_path += compare_pairs(s, lp2, np2, 0.3, &nref2);
                     if (nref2 != nref) bad_path++;
                     /* ... and the cell list is a part of it */
                     for (long k = 0; k < np; k++)
@@ -325,7 +327,7 @@ static void test_small_boxes(void)
                 s->p.skin = 0.3;
             }
         }
-        printf("  L=%.3g N=%ld: %s, %.1f pairs within the cutoff per configuration\n", L, n,
+        printf("  L=%.3g N=%ld: %s, %.1f pairs within R_i + R_j + skin per configuration\n", L, n,
                ncells[b] ? "cells" : "all pairs", (double)nref_tot / (double)trials);
         CHECK(cells_ok, "L=%.3g: %d cells per side as expected", L, ncells[b]);
         CHECK(bad == 0, "L=%.3g: the list holds exactly the pairs within the cutoff (%ld wrong)", L,

@@ -6,6 +6,7 @@
 #                            [--rates "1e-3 3e-4 1e-4 3e-5"] [--skip-strain 1]
 #                            [--window-strain 5] [--dstrain X] [--bins 40] [--lin]
 #                            [--refine 4] [--rounds 1] [--hist auto|daemon|awk]
+#                            [--switch-strain S] [--no-switches]
 #                            [--param KEY=VALUE]... [--no-prepare] [--out DIR]
 #
 # A new sample (unless --no-prepare), then for each rate of the scan, highest first:
@@ -22,6 +23,14 @@
 # one, log-spaced between it and its scanned neighbours (half below, half above; a third of
 # a decade past the end of the scan when it is at one), and the ranking again.
 #
+# Switching (unless --no-switches, and when rheod has set-switch): after each window
+#   set-switch auto                 thresholds at the two peaks of the window's stress
+#                                   distribution (refused when it is not bimodal)
+#   run strain=S; get-switches      a second window (--switch-strain, default the window's)
+#                                   with the detector armed: switches per unit strain and
+#                                   time, the mean dwell strain and time of each state
+# A rate whose window is not bimodal gets nan there.
+#
 # --hist daemon takes the histogram and BC from rheod's get-hist (its samples: every step
 # of the window), --hist awk computes both here from the streamed series (one record per
 # dstrain), auto (the default) uses get-hist when rheod has it. Both BCs are in scan.tsv
@@ -34,6 +43,11 @@
 #                         sxy p n1)
 #   hist-GDOT.tsv         sigma lo hi count density density_ln err: density per unit
 #                         sigma, density_ln per unit ln sigma, err = density/sqrt(count)
+#   switches.tsv          gdot low high switches rate_strain rate_time n_solid
+#                         dwell_strain_solid dwell_strain_solid_err dwell_time_solid
+#                         dwell_time_solid_err frac_solid n_fluid dwell_strain_fluid
+#                         dwell_strain_fluid_err dwell_time_fluid dwell_time_fluid_err
+#                         frac_fluid (get-switches of the second window)
 #   best.txt              the most bimodal rate and its statistics
 #   coexistence.gp, coexistence.png   P(sigma) at the most bimodal rate (its scanned
 #                         neighbours faint), its stress-strain series, and BC(gdot)
@@ -51,6 +65,8 @@ MODE=log
 REFINE=4
 ROUNDS=1
 HIST=auto
+SWITCHES=1
+SWITCH_STRAIN=
 PREPARE=1
 PARAMS=()
 OUT=
@@ -64,6 +80,11 @@ while [ $# -gt 0 ]; do
     case $1 in
     --no-prepare | --lin)
         [ "$1" = --lin ] && MODE=lin || PREPARE=0
+        shift
+        continue
+        ;;
+    --no-switches)
+        SWITCHES=0
         shift
         continue
         ;;
@@ -81,6 +102,7 @@ while [ $# -gt 0 ]; do
     --refine) REFINE=$2 ;;
     --rounds) ROUNDS=$2 ;;
     --hist) HIST=$2 ;;
+    --switch-strain) SWITCH_STRAIN=$2 ;;
     --param) PARAMS+=("$2") ;;
     --out) OUT=$2 ;;
     *) die "unknown option $1 (--help for usage)" ;;
@@ -90,6 +112,7 @@ done
 case $HIST in auto | daemon | awk) ;; *) die "--hist is auto, daemon or awk, not $HIST" ;; esac
 OUT=${OUT:-coexistence-phi$PHI}
 DSTRAIN=${DSTRAIN:-$(awk -v w="$WINDOW" 'BEGIN { printf "%.6g", w / 2000 }')}
+SWITCH_STRAIN=${SWITCH_STRAIN:-$WINDOW}
 mkdir -p "$OUT"
 
 connect
@@ -102,6 +125,10 @@ if [ "$HIST" != awk ]; then
         HIST=awk
         say "rheod has no get-hist: histograms and BC computed here"
     fi
+fi
+if [ "$SWITCHES" = 1 ] && ! ctl_try help set-switch > /dev/null 2>&1; then
+    SWITCHES=0
+    say "rheod has no set-switch: no switching statistics"
 fi
 setup_sample
 say "phi=$PHI n=$N: window $WINDOW strain, a record every $DSTRAIN, $BINS $MODE bins ($HIST)"
@@ -189,6 +216,31 @@ daemon_hist() {
 }
 
 printf 'gdot\tn\tdropped\tmean\tsd\tskew\tkurt\tbc\tbc_daemon\n' > "$OUT/scan.tsv"
+SWITCH_KEYS="low high switches rate_strain rate_time n_solid dwell_strain_solid dwell_strain_solid_err dwell_time_solid dwell_time_solid_err frac_solid n_fluid dwell_strain_fluid dwell_strain_fluid_err dwell_time_fluid dwell_time_fluid_err frac_fluid"
+[ "$SWITCHES" = 0 ] || printf 'gdot\t%s\n' "$(echo $SWITCH_KEYS | tr ' ' '\t')" > "$OUT/switches.tsv"
+
+# switching GDOT: thresholds from the window just measured, a second window with the
+# detector armed, a row of switches.tsv (nan when the window is not bimodal).
+switching() {
+    local g=$1 reply row
+    if reply=$(ctl_try set-switch auto on=sxy 2> /dev/null); then
+        run_wait strain="$SWITCH_STRAIN"
+        reply=$(ctl get-switches)
+        row=$(printf '%s\n' "$reply" | awk -v keys="$SWITCH_KEYS" -v g="$g" -v OFS='\t' '{
+            for (i = 2; i <= NF; i++) { e = index($i, "="); if (e > 1) v[substr($i, 1, e - 1)] = substr($i, e + 1) }
+            n = split(keys, k, " "); line = g
+            for (i = 1; i <= n; i++) line = line OFS ((k[i] in v) ? v[k[i]] : "nan")
+            print line }')
+        say "gdot=$g: $(kv switches "$reply") switches ($(kv rate_strain "$reply") per strain);" \
+            "dwell strain solid $(kv dwell_strain_solid "$reply") +- $(kv dwell_strain_solid_err "$reply")," \
+            "fluid $(kv dwell_strain_fluid "$reply") +- $(kv dwell_strain_fluid_err "$reply")"
+    else
+        row=$(awk -v keys="$SWITCH_KEYS" -v g="$g" 'BEGIN { n = split(keys, k, " "); line = g
+            for (i = 1; i <= n; i++) line = line "\tnan"; print line }')
+        say "gdot=$g: not bimodal, no switching statistics"
+    fi
+    printf '%s\n' "$row" >> "$OUT/switches.tsv"
+}
 # measure GDOT: one rate of the scan, a row of scan.tsv.
 measure() {
     local g=$1 series=$OUT/series-$1.tsv stats bcd=nan
@@ -208,6 +260,7 @@ measure() {
         print $1, v["n"], v["dropped"], v["mean"], v["sd"], v["skew"], v["kurt"], v["bc"], v["bc_daemon"]
     }' >> "$OUT/scan.tsv"
     say "gdot=$g: $stats$([ "$bcd" = nan ] || echo " bc_daemon=$bcd")"
+    [ "$SWITCHES" = 0 ] || switching "$g"
 }
 
 # The rate with the largest BC (the daemon's when there is one), and its neighbours in the
@@ -279,4 +332,4 @@ BCCOL=$([ "$HIST" = daemon ] && echo 9 || echo 8)
     echo "unset multiplot"
 } > "$GP"
 plot "$GP"
-say "wrote $OUT/scan.tsv$([ -f "$OUT/coexistence.png" ] && echo " and $OUT/coexistence.png")"
+say "wrote $OUT/scan.tsv$([ "$SWITCHES" = 0 ] || echo ", $OUT/switches.tsv")$([ -f "$OUT/coexistence.png" ] && echo " and $OUT/coexistence.png")"
