@@ -1,0 +1,151 @@
+# shellcheck shell=bash
+# Shared helpers of the campaign scripts (client/campaign/*.sh): sourced, not run.
+#
+#   say MSG / die MSG         messages on stderr (die exits 1)
+#   find_bins [DIR]           sets RHEOD and RHEOCTL: DIR/rheod, else $RHEOD/$RHEOCTL, else
+#                             PATH, else build/bin of this source tree
+#   expand_campaign FILE      the campaign's points on stdout, one per line:
+#                             ID<TAB>key=value ... (canonical order, see below); dies with
+#                             FILE:LINE: on a malformed line
+#   spec_get KEY SPEC         the value of KEY in a spec line ("a=1 b=2"), or nothing
+#   point_cost SPEC           the estimated particle-steps of a point (for ordering jobs)
+#
+# The campaign format is described in docs/reproduction.md.
+
+export LC_ALL=C
+
+CAMPAIGN_LIB_DIR=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+CAMPAIGN_SRC_DIR=$(cd "$CAMPAIGN_LIB_DIR/../.." && pwd)
+
+say() { printf '%s: %s\n' "${0##*/}" "$*" >&2; }
+die() {
+    say "$*"
+    exit 1
+}
+
+# find_bins [DIR]: RHEOD and RHEOCTL, both executable, as absolute paths.
+find_bins() {
+    local dir=${1:-} cand
+    if [ -n "$dir" ]; then
+        RHEOD=$dir/rheod
+        RHEOCTL=$dir/rheoctl
+    else
+        RHEOD=${RHEOD:-$(command -v rheod 2> /dev/null || true)}
+        RHEOCTL=${RHEOCTL:-$(command -v rheoctl 2> /dev/null || true)}
+        cand=$CAMPAIGN_SRC_DIR/build/bin
+        [ -n "$RHEOD" ] || { [ -x "$cand/rheod" ] && RHEOD=$cand/rheod; }
+        [ -n "$RHEOCTL" ] || { [ -x "$cand/rheoctl" ] && RHEOCTL=$cand/rheoctl; }
+    fi
+    [ -n "$RHEOD" ] && [ -x "$RHEOD" ] || die "no rheod (give --bin BUILD/bin or set RHEOD)"
+    [ -n "$RHEOCTL" ] && [ -x "$RHEOCTL" ] || die "no rheoctl (give --bin BUILD/bin or set RHEOCTL)"
+    RHEOD=$(cd "$(dirname "$RHEOD")" && pwd)/$(basename "$RHEOD")
+    RHEOCTL=$(cd "$(dirname "$RHEOCTL")" && pwd)/$(basename "$RHEOCTL")
+    export RHEOD RHEOCTL
+}
+
+# The runner's own keys (everything else on a point line is a model parameter for
+# set-param).  Order = the canonical order of a spec line.
+CAMPAIGN_KEYS="phi rate n seed skip measure observe ckpt series_every stream_every corr_every corr_bins corr_width corr_xmin hist_bins threads"
+
+expand_campaign() {
+    awk -v keys="$CAMPAIGN_KEYS" -v file="$1" '
+    function fail(msg) { printf "%s:%d: %s\n", file, NR, msg > "/dev/stderr"; bad = 1; exit 1 }
+    function isnum(v) { return v ~ /^[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$/ }
+    function isint(v) { return v ~ /^[0-9]+$/ }
+    # words of this line into L (key -> value); dies on a malformed word or a repeated key
+    function words(first,    i, e, k) {
+        for (k in L) delete L[k]
+        for (i = first; i <= NF; i++) {
+            e = index($i, "=")
+            if (e < 2) fail("\"" $i "\" is not key=value")
+            k = substr($i, 1, e - 1)
+            if (k !~ /^[a-z][a-z0-9_]*$/) fail("bad key \"" k "\"")
+            if (k in L) fail("key " k " given twice")
+            if (substr($i, e + 1) == "") fail("key " k " has no value")
+            L[k] = substr($i, e + 1)
+        }
+    }
+    BEGIN {
+        nk = split(keys, K, " ")
+        for (i = 1; i <= nk; i++) known[K[i]] = 1
+        known["phis"] = 1; known["rates"] = 1
+        alt["phi"] = "phis"; alt["phis"] = "phi"; alt["rate"] = "rates"; alt["rates"] = "rate"
+        D["seed"] = 1; D["observe"] = "stress,energy"
+        obs_ok["stress"] = obs_ok["energy"] = obs_ok["hist"] = obs_ok["corr"] = obs_ok["series"] = 1
+    }
+    {
+        sub(/#.*/, "")
+        if (NF == 0) next
+        if ($1 == "defaults") {
+            words(2)
+            for (k in L) D[k] = L[k]
+            next
+        }
+        words(1)
+        # a default fills what the line does not give; the phi= or phis= (rate=,
+        # rates=) of the line hides the other spelling of a default
+        for (k in D) if (!(k in L) && !(alt[k] in L)) L[k] = D[k]
+        if (("phi" in L) + ("phis" in L) != 1) fail("give phi= or phis= (exactly one)")
+        if (("rate" in L) + ("rates" in L) != 1) fail("give rate= or rates= (exactly one)")
+        if (!("n" in L)) fail("n= missing")
+        if (!isint(L["n"]) || L["n"] + 0 < 1) fail("n=" L["n"] " is not a positive whole number")
+        if (!isint(L["seed"])) fail("seed=" L["seed"] " is not a whole number")
+        if (!("skip" in L)) fail("skip= missing (strain run before measuring; 0 for none)")
+        if (!("measure" in L)) fail("measure= missing (strain measured)")
+        if (!isnum(L["skip"]) || L["skip"] + 0 < 0) fail("skip=" L["skip"] " is not a strain >= 0")
+        if (!isnum(L["measure"]) || L["measure"] + 0 <= 0) fail("measure=" L["measure"] " is not a strain > 0")
+        no = split(L["observe"], O, ",")
+        for (i = 1; i <= no; i++) if (!(O[i] in obs_ok))
+            fail("observe: unknown \"" O[i] "\" (stress, energy, hist, corr, series)")
+        for (k in L) if ((k in known) && k !~ /^(phis|rates|observe|phi|rate|n|seed|skip|measure|ckpt)$/ && !isnum(L[k]))
+            fail(k "=" L[k] " is not a number")
+        if (("ckpt" in L) && L["ckpt"] != "auto" && (!isnum(L["ckpt"]) || L["ckpt"] + 0 <= 0))
+            fail("ckpt=" L["ckpt"] " is not a strain > 0 (or auto)")
+        np = split(("phis" in L) ? L["phis"] : L["phi"], PH, ",")
+        nr = split(("rates" in L) ? L["rates"] : L["rate"], RA, ",")
+        # model parameters in alphabetical order (insertion sort: mawk has no asort)
+        m = 0
+        for (k in L) if (!(k in known) && k !~ /^(n|phi|seed)$/) {
+            j = ++m
+            while (j > 1 && PK[j - 1] > k) { PK[j] = PK[j - 1]; j-- }
+            PK[j] = k
+        }
+        for (a = 1; a <= np; a++) for (b = 1; b <= nr; b++) {
+            phi = PH[a]; rate = RA[b]
+            if (!isnum(phi) || phi + 0 <= 0 || phi + 0 >= 1) fail("phi=" phi " is not an area fraction in (0, 1)")
+            if (!isnum(rate) || rate + 0 <= 0) fail("rate=" rate " is not a shear rate > 0")
+            id = "phi" phi "_rate" rate "_n" L["n"] "_seed" L["seed"]
+            spec = "phi=" phi " rate=" rate
+            for (i = 3; i <= nk; i++) if (K[i] in L) spec = spec " " K[i] "=" L[K[i]]
+            for (i = 1; i <= m; i++) {
+                spec = spec " " PK[i] "=" L[PK[i]]
+                id = id "_" PK[i] L[PK[i]]
+            }
+            gsub(/[^A-Za-z0-9._-]/, "-", id)
+            if (id in seen) fail("point " id " is also on line " seen[id])
+            seen[id] = NR
+            print id "\t" spec
+        }
+        for (i = 1; i <= m; i++) delete PK[i]
+    }
+    END { if (bad) exit 1 }
+    ' "$1"
+}
+
+spec_get() {
+    printf '%s\n' "$2" | awk -v k="$1" '{
+        for (i = 1; i <= NF; i++) {
+            e = index($i, "=")
+            if (e > 1 && substr($i, 1, e - 1) == k) { print substr($i, e + 1); exit }
+        }
+    }'
+}
+
+# Particle-steps of a point at the default time step (dt=0.01 unless the spec sets dt).
+point_cost() {
+    printf '%s\n' "$1" | awk '{
+        for (i = 1; i <= NF; i++) { e = index($i, "="); v[substr($i, 1, e - 1)] = substr($i, e + 1) }
+        dt = ("dt" in v) ? v["dt"] : 0.01
+        printf "%.6g\n", v["n"] * (v["skip"] + v["measure"]) / (v["rate"] * dt)
+    }'
+}
