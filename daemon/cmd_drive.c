@@ -7,60 +7,10 @@
 #include "commands.h"
 #include "error.h"
 
-/* Limits of a programme's length (the core only asks for a positive finite one). */
-#define MAX_STEPS  1e15
-#define MAX_STRAIN 1e9
-#define MAX_TIME   1e12
-
-static const char *const k_length[] = {"strain", "steps", "time", NULL};
-static const char *const until_names[] = {"steps", "strain", "time", "forever"};
-
-/* Fills g->until and g->amount from strain=, steps= or time= (exactly one). */
-static int parse_length(rhd_call *c, rh_prog *g, int forever, const char *usage)
-{
-    int which;
-    int rc = rhd_one_key(c, k_length, &which);
-    if (rc < 0) return rc;
-    if ((which < 0) == !forever) {
-        snprintf(c->why, sizeof c->why, "usage: %s", usage);
-        return RH_EINVAL;
-    }
-    if (forever) {
-        g->until = RH_UNTIL_EVER;
-        return 0;
-    }
-    double v = 0;
-    long n = 0;
-    switch (which) {
-    case 0:
-        g->until = RH_UNTIL_STRAIN;
-        rc = rhd_key_positive(c, "strain", MAX_STRAIN, &v, NULL);
-        break;
-    case 1:
-        g->until = RH_UNTIL_STEPS;
-        rc = rhd_key_count(c, "steps", 1, MAX_STEPS, &n, NULL);
-        v = (double)n;
-        break;
-    default:
-        g->until = RH_UNTIL_TIME;
-        rc = rhd_key_positive(c, "time", MAX_TIME, &v, NULL);
-    }
-    g->amount = v;
-    return rc;
-}
-
-static int refuse_unstable(rhd_call *c)
-{
-    snprintf(c->why, sizeof c->why,
-             "the sample is unstable (%s): change something first (set-param dt=..., "
-             "set-rate, prepare)",
-             c->e->trouble);
-    return RH_ESTATE;
-}
 
 static void kv_prog(rhd_call *c, const rh_prog *g)
 {
-    proto_kv_str(c->out, "until", until_names[g->until]);
+    proto_kv_str(c->out, "until", rhd_until_name(g->until));
     proto_kv_double(c->out, "amount", g->until == RH_UNTIL_EVER ? 0.0 : g->amount);
 }
 
@@ -102,8 +52,8 @@ int rhd_cmd_ramp_shear(rhd_call *c)
         }
         g.logramp = strcmp(mode, "log") == 0;
     }
-    if ((rc = parse_length(c, &g, 0, usage)) < 0) return rc;
-    if (e->unstable) return refuse_unstable(c);
+    if ((rc = rhd_prog_length(c, &g, RHD_LEN_REQUIRED, usage)) < 0) return rc;
+    if (e->unstable) return rhd_refuse_unstable(c);
     int replaced = e->prog_active;
     if ((rc = rh_sim_prog_start(e->sim, &g, c->why, sizeof c->why)) < 0) return rc;
     rhd_engine_prog_started(e);
@@ -135,9 +85,9 @@ int rhd_cmd_run(rhd_call *c)
     rh_prog g;
     memset(&g, 0, sizeof g);
     g.kind = RH_PROG_RUN;
-    int rc = parse_length(c, &g, forever, usage);
+    int rc = rhd_prog_length(c, &g, forever ? RHD_LEN_FOREVER : RHD_LEN_REQUIRED, usage);
     if (rc < 0) return rc;
-    if (e->unstable) return refuse_unstable(c);
+    if (e->unstable) return rhd_refuse_unstable(c);
     rh_view v;
     rh_sim_view(e->sim, &v);
     if (g.until == RH_UNTIL_STRAIN && v.gdot == 0.0) {
@@ -174,7 +124,7 @@ int rhd_cmd_resume(rhd_call *c)
         snprintf(c->why, sizeof c->why, "no programme to resume");
         return RH_ESTATE;
     }
-    if (c->e->unstable) return refuse_unstable(c);
+    if (c->e->unstable) return rhd_refuse_unstable(c);
     c->e->paused = 0;
     proto_ok_begin(c->out);
     proto_kv_str(c->out, "state", rhd_state_name(rhd_engine_state(c->e)));

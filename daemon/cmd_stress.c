@@ -9,62 +9,14 @@
 #include "commands.h"
 #include "error.h"
 
-#define MAX_STEPS  1e15
-#define MAX_STRAIN 1e9
-#define MAX_TIME   1e12
 #define MAX_STRESS 1e6
 
-static const char *const k_length[] = {"strain", "steps", "time", NULL};
-static const char *const until_names[] = {"steps", "strain", "time", "forever"};
 
 static int is_stress(int kind)
 {
     return kind == RH_PROG_STRESS || kind == RH_PROG_STRESS_RAMP;
 }
 
-/* g->until and g->amount from at most one of strain=, steps=, time= (none: forever, when
- * allowed). */
-static int parse_length(rhd_call *c, rh_prog *g, int forever_ok, const char *usage)
-{
-    int which;
-    int rc = rhd_one_key(c, k_length, &which);
-    if (rc < 0) return rc;
-    if (which < 0) {
-        if (!forever_ok) {
-            snprintf(c->why, sizeof c->why, "usage: %s", usage);
-            return RH_EINVAL;
-        }
-        g->until = RH_UNTIL_EVER;
-        return 0;
-    }
-    double v = 0;
-    long n = 0;
-    switch (which) {
-    case 0:
-        g->until = RH_UNTIL_STRAIN;
-        rc = rhd_key_positive(c, "strain", MAX_STRAIN, &v, NULL);
-        break;
-    case 1:
-        g->until = RH_UNTIL_STEPS;
-        rc = rhd_key_count(c, "steps", 1, MAX_STEPS, &n, NULL);
-        v = (double)n;
-        break;
-    default:
-        g->until = RH_UNTIL_TIME;
-        rc = rhd_key_positive(c, "time", MAX_TIME, &v, NULL);
-    }
-    g->amount = v;
-    return rc;
-}
-
-static int refuse_unstable(rhd_call *c)
-{
-    snprintf(c->why, sizeof c->why,
-             "the sample is unstable (%s): change something first (set-param dt=..., "
-             "set-rate, prepare)",
-             c->e->trouble);
-    return RH_ESTATE;
-}
 
 /* The motor's settings: those of the motor running now (a new target keeps the motor
  * going), else the defaults; then tau=, gamma=, max= of the request.  The filtered stress
@@ -104,7 +56,7 @@ static void kv_motor(proto_out *o, const rh_ctrl *m)
 
 static void kv_length(proto_out *o, const rh_prog *g)
 {
-    proto_kv_str(o, "until", until_names[g->until]);
+    proto_kv_str(o, "until", rhd_until_name(g->until));
     proto_kv_double(o, "amount", g->until == RH_UNTIL_EVER ? 0.0 : g->amount);
 }
 
@@ -112,7 +64,7 @@ static void kv_length(proto_out *o, const rh_prog *g)
 static int start(rhd_call *c, rh_prog *g)
 {
     rhd_engine *e = c->e;
-    if (e->unstable) return refuse_unstable(c);
+    if (e->unstable) return rhd_refuse_unstable(c);
     int replaced = e->prog_active;
     int rc = rh_sim_prog_start(e->sim, g, c->why, sizeof c->why);
     if (rc < 0) return rc;
@@ -130,7 +82,7 @@ int rhd_cmd_set_stress(rhd_call *c)
     g.kind = RH_PROG_STRESS;
     double target;
     int rc = rhd_arg_double(c, 0, "sigma", 0, MAX_STRESS, &target);
-    if (rc == 0) rc = parse_length(c, &g, 1, "");
+    if (rc == 0) rc = rhd_prog_length(c, &g, RHD_LEN_OPTIONAL, "");
     if (rc == 0) rc = motor_setup(c, &g.ctrl);
     if (rc < 0) return rc;
     g.ctrl.target = target;
@@ -172,7 +124,7 @@ int rhd_cmd_ramp_stress(rhd_call *c)
         snprintf(c->why, sizeof c->why, "a log ramp needs positive stresses");
         return RH_ERANGE;
     }
-    if ((rc = parse_length(c, &g, 0, usage)) < 0) return rc;
+    if ((rc = rhd_prog_length(c, &g, RHD_LEN_REQUIRED, usage)) < 0) return rc;
     if ((rc = motor_setup(c, &g.ctrl)) < 0) return rc;
     if ((rc = start(c, &g)) < 0) return rc;
     proto_out *o = c->out;

@@ -325,3 +325,58 @@ int rhd_out_line(proto_out *o, const char *text)
     o->len += n;
     return 0;
 }
+
+/* ---- programmes ---- */
+
+/* Limits of a programme's length (the core only asks for a positive finite one). */
+#define MAX_STEPS  1e15
+#define MAX_STRAIN 1e9
+#define MAX_TIME   1e12
+
+int rhd_prog_length(rhd_call *c, rh_prog *g, int mode, const char *usage)
+{
+    int which;
+    int rc = rhd_one_key(c, k_length, &which);
+    if (rc < 0) return rc;
+    if (which < 0 ? mode == RHD_LEN_REQUIRED : mode == RHD_LEN_FOREVER) {
+        snprintf(c->why, sizeof c->why, "usage: %s", usage);
+        return RH_EINVAL;
+    }
+    if (which < 0) {
+        g->until = RH_UNTIL_EVER;
+        return 0;
+    }
+    double v = 0;
+    long n = 0;
+    switch (which) {
+    case 0:
+        g->until = RH_UNTIL_STRAIN;
+        rc = rhd_key_positive(c, "strain", MAX_STRAIN, &v, NULL);
+        break;
+    case 1:
+        g->until = RH_UNTIL_STEPS;
+        rc = rhd_key_count(c, "steps", 1, MAX_STEPS, &n, NULL);
+        v = (double)n;
+        break;
+    default:
+        g->until = RH_UNTIL_TIME;
+        rc = rhd_key_positive(c, "time", MAX_TIME, &v, NULL);
+    }
+    g->amount = v;
+    return rc;
+}
+
+const char *rhd_until_name(int until)
+{
+    static const char *const names[] = {"steps", "strain", "time", "forever"};
+    return until >= 0 && until <= RH_UNTIL_EVER ? names[until] : "?";
+}
+
+int rhd_refuse_unstable(rhd_call *c)
+{
+    snprintf(c->why, sizeof c->why,
+             "the sample is unstable (%s): change something first (set-param dt=..., "
+             "set-rate, prepare)",
+             c->e->trouble);
+    return RH_ESTATE;
+}

@@ -70,6 +70,15 @@ int rhd_key_positive(rhd_call *c, const char *key, double hi, double *out, int *
 /* At most one of keys[] (NULL-terminated) may be given: *which is its index, or -1 for
  * none.  Returns 0 or RH_EINVAL. */
 int rhd_one_key(rhd_call *c, const char *const *keys, int *which);
+/* How a programme's length may be given: one of strain=, steps=, time= required; optional
+ * (none: forever); or none at all (the caller saw the word `forever`). */
+enum { RHD_LEN_REQUIRED = 0, RHD_LEN_OPTIONAL = 1, RHD_LEN_FOREVER = 2 };
+/* Fills g->until and g->amount from the request; errors quote usage. */
+int rhd_prog_length(rhd_call *c, rh_prog *g, int mode, const char *usage);
+/* The wire word of an enum rh_until value. */
+const char *rhd_until_name(int until);
+/* The refusal of a command that would step an unstable sample (bad-state). */
+int rhd_refuse_unstable(rhd_call *c);
 /* Appends one line of free text (help): bytes outside 0x20..0x7e become '?'. */
 int rhd_out_line(proto_out *o, const char *text);
 
