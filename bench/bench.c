@@ -329,9 +329,15 @@ static int cmd_dt(const opts_t *o, rh_params p)
     snprintf(list, sizeof list, "%s", o->dts);
     dtrun_t ref = {0};
     int have_ref = 0;
-    printf("# n=%ld phi=%g gdot=%g mu=%g threads=%ld warm strain %g, measured over strain %g%s\n",
-           p.n, p.phi, o->gdot, p.mu, o->threads, o->warm_strain, o->strain,
+    rh_sim *probe; /* the sample's own N and phi (a data file sets them) */
+    int prc = make_sample(o, p, &probe);
+    if (prc < 0) return fail(prc, "sample");
+    printf("# n=%ld phi=%.4g gdot=%g mu=%g threads=%ld warm strain %g, measured over strain "
+           "%g%s\n",
+           rh_sim_params(probe)->n, rh_sim_params(probe)->phi, o->gdot, p.mu, o->threads,
+           o->warm_strain, o->strain,
            o->autoskin ? ", skin sqrt(300 gdot dt), at least the default" : "");
+    rh_sim_free(probe);
     printf("# %-8s %12s %11s %11s %11s %11s %9s %9s %6s %s\n", "dt", "wall/strain", "sxy",
            "err", "p", "err", "dsxy/sxy", "dp/p", "nsig", "reliable");
     for (char *tok = strtok(list, ","); tok; tok = strtok(NULL, ",")) {

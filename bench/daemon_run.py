@@ -1,13 +1,14 @@
 #!/usr/bin/env python3
 """The standard scene through the daemon, one client subscribed to every step's stress.
 
-    bench/daemon_run.py SOCKET DATAFILE [gdot=1e-4] [warm=2000] [steps=20000]
+    bench/daemon_run.py SOCKET DATAFILE [gdot=1e-4] [warm=2000] [steps=20000] [every=1]
 
 DATAFILE is a LAMMPS data file in the daemon's data directory (import-lammps takes the
 configuration from it, as rheod-bench speed data= does for the bare core).  The client reads
 every record as it comes.  Prints one line of key=value: the wall time of the timed run as
 the client sees it (from the reply to `run` to the reply to `wait`), particle-steps per
-second, and the records received (one per step expected, none dropped)."""
+second, and the records received (one per `every` steps expected, none dropped; every=0:
+no subscription, the daemon's own cost alone)."""
 import socket
 import sys
 import time
@@ -45,7 +46,7 @@ def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
     sock, data = sys.argv[1], sys.argv[2]
-    opt = {"gdot": "1e-4", "warm": "2000", "steps": "20000"}
+    opt = {"gdot": "1e-4", "warm": "2000", "steps": "20000", "every": "1"}
     for kv in sys.argv[3:]:
         k, v = kv.split("=", 1)
         opt[k] = v
@@ -57,7 +58,8 @@ def main():
     c.cmd(f"set-rate {opt['gdot']}")
     c.cmd(f"run steps={opt['warm']}")
     c.cmd("wait")
-    c.cmd("subscribe stress every=1")
+    if int(opt["every"]) > 0:
+        c.cmd(f"subscribe stress every={opt['every']}")
     steps = int(opt["steps"])
     t0 = time.monotonic()
     c.cmd(f"run steps={steps}")
@@ -68,7 +70,8 @@ def main():
     wall = t1 - t0
     print(f"n={n} steps={steps} wall={wall:.3f} rate={n * steps / wall:.4g} "
           f"records={records} dropped_events={dropped} finished={'finished=1' in reply}")
-    c.cmd("unsubscribe")
+    if int(opt["every"]) > 0:
+        c.cmd("unsubscribe")
 
 
 if __name__ == "__main__":

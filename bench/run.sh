@@ -202,22 +202,31 @@ if has daemon; then
     sock=$work/rheod.sock
     "$daemon" --socket "$sock" --data-dir "$work" --log "$work/rheod.log" &
     dpid=$!
-    for ((q = 0; q < 50 && ! -S $sock; q++)); do sleep 0.1; done
-    best_d=0 best_c=0
-    for ((q = 0; q < reps; q++)); do # interleaved, so that both see the same machine
-        d=$(python3 "$here/daemon_run.py" "$sock" "$f" warm=2000 steps=20000)
-        say "   daemon: $d"
-        rd=$(sed -n 's/.* rate=\([^ ]*\) .*/\1/p' <<<"$d")
-        rc=$(rheod_rate 4900 20000 2000 1 1)
-        say "   core:   rate=$rc"
-        best_d=$(awk -v a="$rd" -v b="$best_d" 'BEGIN { print (a > b ? a : b) }')
-        best_c=$(awk -v a="$rc" -v b="$best_c" 'BEGIN { print (a > b ? a : b) }')
+    for q in $(seq 50); do
+        [ -S "$sock" ] && break
+        sleep 0.1
+    done
+    declare -A best=([core]=0 [0]=0 [1]=0 [100]=0)
+    for ((q = 0; q < reps; q++)); do # interleaved, so that all see the same machine
+        r=$(rheod_rate 4900 20000 2000 1 1)
+        say "   bare core: rate=$r"
+        best[core]=$(awk -v a="$r" -v b="${best[core]}" 'BEGIN { print (a > b ? a : b) }')
+        for every in 0 1 100; do # 0: nobody subscribed
+            d=$(python3 "$here/daemon_run.py" "$sock" "$f" warm=2000 steps=20000 every=$every)
+            say "   daemon, stress every=$every: $d"
+            r=$(sed -n 's/.* rate=\([^ ]*\) .*/\1/p' <<<"$d")
+            best[$every]=$(awk -v a="$r" -v b="${best[$every]}" 'BEGIN { print (a > b ? a : b) }')
+        done
     done
     kill "$dpid" 2>/dev/null || true
     wait "$dpid" 2>/dev/null || true
-    ov=$(awk -v d="$best_d" -v c="$best_c" 'BEGIN { printf "%.1f", 100 * (c - d) / c }')
-    say "best of $reps: daemon $best_d, bare core $best_c particle-steps/s: the daemon path costs $ov%"
-    summary+=("daemon rate=$best_d core=$best_c overhead_percent=$ov")
+    line="bare core ${best[core]}"
+    for every in 0 1 100; do
+        ov=$(awk -v d="${best[$every]}" -v c="${best[core]}" 'BEGIN { printf "%.1f", 100 * (c - d) / c }')
+        line+="; daemon with stress every=$every: ${best[$every]} ($ov% slower)"
+    done
+    say "best of $reps: $line"
+    summary+=("daemon $line")
 fi
 
 if has dt; then
@@ -254,7 +263,7 @@ set logscale x
 set xlabel "wall seconds per unit strain (1 thread)"
 set ylabel "deviation of the mean from dt=0.005 (%)"
 set grid
-set key bottom left
+set key bottom right noenhanced
 set title "standard scene: phi=0.79, gdot=1e-4"
 plot "$work/dt_std.dat" u 2:3:4 w yerrorbars pt 7 t "<sigma_xy>", \
      "" u 2:5:6 w yerrorbars pt 5 t "<p>", \

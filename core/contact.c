@@ -35,24 +35,23 @@
  * all conventions; the paper's default is instantiated with its switches as constants so
  * the compiler drops the dead alternatives, any other combination runs the same code with
  * the switches read at run time.
- * Threads: the pair range is cut into equal consecutive parts, one per thread; thread 0
- * accumulates into fx/fy/tq, thread t > 0 into its own buffers, which are added to fx/fy/tq
- * in thread order afterwards, and the observables of the threads are summed in thread
- * order: for a given thread count the result is the same bit for bit on every run, and it
- * differs from another thread count by round-off only. */
+ * Threads (state.h, rh_nlist): the pair list is cut into nl.nparts equal consecutive parts,
+ * each accumulating into its own force buffers (only in the blocks of slots it touches),
+ * which rh_contact_sum() adds up in part order, and the observables of the parts are summed
+ * in part order: the result depends on the parts only, not on which thread ran which, is
+ * the same bit for bit on every run and for 2 to 8 threads, and differs from one thread's
+ * by round-off.  One thread writes into fx/fy/tq directly. */
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
 
-#ifdef RHEOD_HAVE_OPENMP
-#include <omp.h>
-#endif
-
 #include "state.h"
+#include "team.h"
 
 /* The hot loops are built twice, for x86-64 and for AVX2 (without FMA: no contraction, so
  * the same operations round the same way), and the loader picks by the processor. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(RHEOD_NO_CLONES)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(RHEOD_NO_CLONES) && \
+    !defined(__SANITIZE_THREAD__) /* TSan runs no ifunc resolver */
 #define RH_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define RH_CLONES
@@ -379,12 +378,11 @@ RH_CLONES static void run_range(const kctx *c, conv_t cv, int friction, long k0,
 /* Threads the force loop uses: as many as asked for and have buffers. */
 int rh_contact_threads(const rh_sim *s)
 {
-    const int nth = s->nthreads < s->nl.nscr ? s->nthreads : s->nl.nscr;
-    return nth > 1 ? nth : 1;
+    return s->nthreads > 1 && s->nl.nscr == s->nthreads ? s->nthreads : 1;
 }
 
 void rh_contact_part(rh_sim *s, int t, int nth, double dth, rh_cacc *acc)
-{
+{ /* t: the part, nth: the parts */
     const rh_params *p = &s->p;
     rh_nlist *nl = &s->nl;
     const long n = s->n, np = nl->npairs;
@@ -407,21 +405,40 @@ void rh_contact_part(rh_sim *s, int t, int nth, double dth, rh_cacc *acc)
         .kt_inv = p->kt > 0 ? 1.0 / p->kt : 0.0, .dth = dth,
         .mid = p->veval == RH_VEVAL_PREDICT ? 0.5 * dth : 0.0,
     };
+    const long k0 = np * t / nth, k1 = np * (t + 1) / nth;
+    /* the sums on this thread's stack: the acc[] of the threads share cache lines */
+    acc_t mine = {0};
     if (nth == 1) {
         c.fx = s->fx, c.fy = s->fy, c.tq = s->tq;
+        memset(c.fx, 0, (size_t)n * sizeof(double));
+        memset(c.fy, 0, (size_t)n * sizeof(double));
+        memset(c.tq, 0, (size_t)n * sizeof(double));
     } else {
         c.fx = nl->tforce + (size_t)t * 3 * (size_t)n;
         c.fy = c.fx + n, c.tq = c.fy + n;
+        /* the blocks this part touches (the same for every step of a list: found once),
+         * zeroed; the others stay untouched and are not read */
+        unsigned char *blk = nl->blk + (size_t)t * (size_t)nl->nblk;
+        if (nl->blk_build != nl->nbuild) {
+            memset(blk, 0, (size_t)nl->nblk);
+            for (long k = k0; k < k1; k++)
+                blk[nl->own[k] / RH_BLOCK] = 1, blk[nl->nbr[k] / RH_BLOCK] = 1;
+        }
+        for (long b = 0; b < nl->nblk; b++) {
+            if (!blk[b]) continue;
+            const long i0 = b * RH_BLOCK, len = (i0 + RH_BLOCK < n ? RH_BLOCK : n - i0);
+            memset(c.fx + i0, 0, (size_t)len * sizeof(double));
+            memset(c.fy + i0, 0, (size_t)len * sizeof(double));
+            memset(c.tq + i0, 0, (size_t)len * sizeof(double));
+        }
     }
-    memset(c.fx, 0, (size_t)n * sizeof(double));
-    memset(c.fy, 0, (size_t)n * sizeof(double));
-    memset(c.tq, 0, (size_t)n * sizeof(double));
-    memset(acc, 0, sizeof *acc);
-    run_range(&c, cv, p->mu > 0.0, np * t / nth, np * (t + 1) / nth, acc);
+    run_range(&c, cv, p->mu > 0.0, k0, k1, &mine);
+    *acc = mine;
 }
 
 void rh_contact_finish(rh_sim *s, const rh_cacc *part, int nth)
 {
+    if (nth > 1) s->nl.blk_build = s->nl.nbuild; /* every thread has found its blocks */
     acc_t a = part[0];
     for (int t = 1; t < nth; t++) {
         a.wxx += part[t].wxx, a.wyy += part[t].wyy, a.wxy += part[t].wxy, a.wyx += part[t].wyx;
@@ -434,14 +451,44 @@ void rh_contact_finish(rh_sim *s, const rh_cacc *part, int nth)
 
 void rh_contact_sum(rh_sim *s, int nth, long i0, long i1)
 {
+    const rh_nlist *nl = &s->nl;
     const long n = s->n;
-    const double *restrict b = s->nl.tforce;
     double *restrict fx = s->fx, *restrict fy = s->fy, *restrict tq = s->tq;
-    for (long i = i0; i < i1; i++) fx[i] = b[i], fy[i] = b[n + i], tq[i] = b[2 * n + i];
-    for (int u = 1; u < nth; u++) {
-        const double *restrict c = b + (size_t)u * 3 * (size_t)n;
-        for (long i = i0; i < i1; i++) fx[i] += c[i], fy[i] += c[n + i], tq[i] += c[2 * n + i];
+    for (long a = i0; a < i1;) { /* block by block: only the threads that touched it */
+        const long b = a / RH_BLOCK, e = (b + 1) * RH_BLOCK < i1 ? (b + 1) * RH_BLOCK : i1;
+        int first = 1;
+        for (int u = 0; u < nth; u++) {
+            if (!nl->blk[(size_t)u * (size_t)nl->nblk + (size_t)b]) continue;
+            const double *restrict c = nl->tforce + (size_t)u * 3 * (size_t)n;
+            if (first)
+                for (long i = a; i < e; i++) fx[i] = c[i], fy[i] = c[n + i], tq[i] = c[2 * n + i];
+            else
+                for (long i = a; i < e; i++) fx[i] += c[i], fy[i] += c[n + i], tq[i] += c[2 * n + i];
+            first = 0;
+        }
+        if (first)
+            for (long i = a; i < e; i++) fx[i] = fy[i] = tq[i] = 0.0;
+        a = e;
     }
+}
+
+/* The forces alone on the team: each thread its run of parts of the pairs, then the sum
+ * over its run of parts of the slots. */
+typedef struct {
+    rh_sim *s;
+    double dth;
+    acc_t *part;
+} forces_job;
+
+static void forces_work(void *arg, int t, int nth)
+{
+    forces_job *j = arg;
+    const rh_nlist *nl = &j->s->nl;
+    const long n = j->s->n;
+    const int np = nl->nparts, q0 = nl->part_bnd[t], q1 = nl->part_bnd[t + 1];
+    for (int q = q0; q < q1; q++) rh_contact_part(j->s, q, np, j->dth, &j->part[q]);
+    rh_team_barrier(nl->team);
+    rh_contact_sum(j->s, np, n * q0 / np, n * q1 / np);
 }
 
 static void contact_forces(rh_sim *s, double dth)
@@ -457,22 +504,15 @@ static void contact_forces(rh_sim *s, double dth)
         finish(s, &a);
         return;
     }
-    const int nth = rh_contact_threads(s);
-    acc_t part[nth];
-    if (nth == 1) {
+    const int np = rh_contact_threads(s) > 1 ? s->nl.nparts : 1;
+    acc_t part[np];
+    if (np == 1) {
         rh_contact_part(s, 0, 1, dth, &part[0]);
     } else {
-#ifdef RHEOD_HAVE_OPENMP
-#pragma omp parallel num_threads(nth)
-        {
-            const int t = omp_get_thread_num();
-            rh_contact_part(s, t, nth, dth, &part[t]);
-#pragma omp barrier
-            rh_contact_sum(s, nth, n * t / nth, n * (t + 1) / nth);
-        }
-#endif
+        forces_job job = {s, dth, part};
+        rh_team_run(s->nl.team, forces_work, &job);
     }
-    rh_contact_finish(s, part, nth);
+    rh_contact_finish(s, part, np);
 }
 
 void rh_contact_forces(rh_sim *s)

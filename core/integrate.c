@@ -19,22 +19,24 @@
  *
  * The two particle loops are written once, inline, with the switches (rotation, predicted
  * velocities) as arguments that each caller fixes, so the compiler drops what a scene does
- * not need.  With threads each loop runs over consecutive slot ranges, one per thread, and
- * the per-thread partial sums (maximum displacement, kinetic stress, energies) are combined
- * in thread order: bitwise reproducible for a given thread count. */
+ * not need.  With threads (core/team.h) the whole step runs on the team: each loop over
+ * consecutive slot ranges, one per thread, the contact forces over equal parts of the pair
+ * list into per-thread buffers summed in thread order, the bookkeeping between the drift
+ * and the forces (a rebuild) on thread 0, and the per-thread partial sums (displacements,
+ * kinetic stress, energies) combined in thread order: bitwise reproducible for a given
+ * thread count. */
 #include <math.h>
 #include <stdio.h>
-
-#ifdef RHEOD_HAVE_OPENMP
-#include <omp.h>
-#endif
+#include <time.h>
 
 #include "error.h"
 #include "state.h"
+#include "team.h"
 
 /* The hot loops are built twice, for x86-64 and for AVX2 (without FMA: no contraction, so
  * the same operations round the same way), and the loader picks by the processor. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(RHEOD_NO_CLONES)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(RHEOD_NO_CLONES) && \
+    !defined(__SANITIZE_THREAD__) /* TSan runs no ifunc resolver */
 #define RH_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define RH_CLONES
@@ -65,7 +67,8 @@ static inline void kahan_add(double *sum, double *c, double v)
  * particle's is left in s->tmp, for the trouble report), their sum, which is not finite
  * when a particle became NaN, and how many particles left the box (to be wrapped). */
 typedef struct {
-    double dmax2, jump2, jsum, outside;
+    _Alignas(64) double dmax2; /* one cache line per part: threads write their own */
+    double jump2, jsum, outside;
 } drift_t;
 
 /* Half kick with f(t), drift, displacement bookkeeping, predicted velocities; slots
@@ -144,7 +147,8 @@ static long wrap(rh_sim *s)
 
 /* What the second loop sums: the kinetic stress and energies at t+dt. */
 typedef struct {
-    double kxx, kyy, kxy, er, u2, ddrag;
+    _Alignas(64) double kxx; /* one cache line per part */
+    double kyy, kxy, er, u2, ddrag;
 } kin_t;
 
 /* Drag, second half kick, kinetic sums; slots i0..i1. */
@@ -225,6 +229,73 @@ static int between(rh_sim *s, const drift_t *dr, int nth, double *jump2_out, lon
     return !s->nl.own_ok && rh_nlist_owners(s) < 0 ? RH_ENOMEM : 0;
 }
 
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* One step on the team: each thread runs its parts (nl.part_bnd) of every phase; what they
+ * share. */
+typedef struct {
+    rh_sim *s;
+    drift_t *dr;
+    rh_cacc *acc;
+    kin_t *kn;
+    double jump2;
+    long jumper;
+    int rc;
+} step_job;
+
+static void step_work(void *arg, int t, int nth)
+{
+    step_job *j = arg;
+    rh_sim *s = j->s;
+    rh_nlist *nl = &s->nl;
+    rh_team *team = nl->team;
+    const long n = s->n;
+    const int np = nl->nparts, q0 = nl->part_bnd[t], q1 = nl->part_bnd[t + 1];
+    double busy = 0, t0 = now();
+    for (int q = q0; q < q1; q++) kick_drift_range(s, n * q / np, n * (q + 1) / np, &j->dr[q]);
+    busy += now() - t0;
+    rh_team_barrier(team);
+    if (t == 0) j->rc = between(s, j->dr, np, &j->jump2, &j->jumper);
+    rh_team_barrier(team);
+    if (j->rc < 0) return;
+    t0 = now();
+    for (int q = q0; q < q1; q++) rh_contact_part(s, q, np, s->p.dt, &j->acc[q]);
+    busy += now() - t0;
+    rh_team_barrier(team);
+    t0 = now();
+    for (int q = q0; q < q1; q++) {
+        const long i0 = n * q / np, i1 = n * (q + 1) / np;
+        rh_contact_sum(s, np, i0, i1);
+        drag_kick_range(s, i0, i1, &j->kn[q]);
+    }
+    nl->busy[8 * t] += busy + now() - t0;
+}
+
+/* Every 16 steps: a part moves from the busier of two neighbouring threads to the other
+ * when that evens their work (the results do not change: they depend on the parts only). */
+static void balance(rh_nlist *nl)
+{
+    if (++nl->busy_steps < 16) return;
+    const int nth = nl->nscr;
+    for (int t = 0; t + 1 < nth; t++) {
+        const double a = nl->busy[8 * t], b = nl->busy[8 * (t + 1)];
+        const int na = nl->part_bnd[t + 1] - nl->part_bnd[t];
+        const int nb = nl->part_bnd[t + 2] - nl->part_bnd[t + 1];
+        const double pa = na ? a / na : 0, pb = nb ? b / nb : 0; /* time per part */
+        if (na > 1 && b + pb < a) /* t's last part to t + 1: faster for both */
+            nl->part_bnd[t + 1]--;
+        else if (nb > 1 && a + pa < b)
+            nl->part_bnd[t + 1]++;
+    }
+    for (int t = 0; t < nth; t++) nl->busy[8 * t] = 0;
+    nl->busy_steps = 0;
+}
+
 int rh_integrate_step(rh_sim *s)
 {
     const rh_params *p = &s->p;
@@ -242,13 +313,14 @@ int rh_integrate_step(rh_sim *s)
     s->step++;
     s->nl.strain_since += fabs(gdot * dt);
 
-    /* threads: the force buffers for a new thread count (once), else as many as have them */
+    /* threads: the buffers and the team for a new thread count (once), else as many as
+     * have them */
     if (s->nthreads > 1) rh_nlist_scratch(s, s->nthreads);
-    const int nth = rh_contact_threads(s);
-    drift_t dr[nth];
-    rh_cacc acc[nth];
-    kin_t kn[nth];
-    for (int t = 0; t < nth; t++) dr[t] = (drift_t){s->nl.dmax2, 0.0, 0.0, 0.0};
+    const int nth = rh_contact_threads(s), np = nth > 1 ? s->nl.nparts : 1;
+    drift_t dr[np];
+    rh_cacc acc[np];
+    kin_t kn[np];
+    for (int q = 0; q < np; q++) dr[q] = (drift_t){s->nl.dmax2, 0.0, 0.0, 0.0};
     double jump2 = 0.0;
     long jumper = -1;
     int rc = 0;
@@ -258,31 +330,18 @@ int rh_integrate_step(rh_sim *s)
         rh_contact_part(s, 0, 1, dt, &acc[0]);
         drag_kick_range(s, 0, n, &kn[0]);
     } else {
-#ifdef RHEOD_HAVE_OPENMP
-        /* one parallel region per step: the threads wait for each other three times */
-#pragma omp parallel num_threads(nth)
-        {
-            const int t = omp_get_thread_num();
-            const long i0 = n * t / nth, i1 = n * (t + 1) / nth;
-            kick_drift_range(s, i0, i1, &dr[t]);
-#pragma omp barrier
-#pragma omp single
-            rc = between(s, dr, nth, &jump2, &jumper);
-            if (rc == 0) { /* rc is shared and was set before the single's barrier */
-                rh_contact_part(s, t, nth, dt, &acc[t]);
-#pragma omp barrier
-                rh_contact_sum(s, nth, i0, i1);
-                drag_kick_range(s, i0, i1, &kn[t]);
-            }
-        }
-#endif
-        if (rc < 0) return rc;
+        /* three barriers per step, and the hand-over to the team and back */
+        step_job job = {s, dr, acc, kn, 0.0, -1, 0};
+        rh_team_run(s->nl.team, step_work, &job);
+        if (job.rc < 0) return job.rc;
+        jump2 = job.jump2, jumper = job.jumper;
+        balance(&s->nl);
     }
-    rh_contact_finish(s, acc, nth);
+    rh_contact_finish(s, acc, np);
 
     /* drag, second half kick, and the kinetic observables */
     kin_t k = kn[0];
-    for (int t = 1; t < nth; t++) {
+    for (int t = 1; t < np; t++) {
         k.kxx += kn[t].kxx, k.kyy += kn[t].kyy, k.kxy += kn[t].kxy;
         k.er += kn[t].er, k.u2 += kn[t].u2, k.ddrag += kn[t].ddrag;
     }

@@ -23,6 +23,7 @@
 
 #include "error.h"
 #include "state.h"
+#include "team.h"
 
 int rh_nlist_alloc(rh_sim *s)
 {
@@ -46,6 +47,10 @@ void rh_nlist_free(rh_nlist *nl)
     free(nl->carry_hy);
     free(nl->own);
     free(nl->tforce);
+    free(nl->blk);
+    free(nl->part_bnd);
+    free(nl->busy);
+    rh_team_free(nl->team);
     memset(nl, 0, sizeof *nl);
 }
 
@@ -317,6 +322,7 @@ int rh_nlist_build(rh_sim *s)
     nl->npairs = np;
     (void)L;
     nl->own_ok = 0;
+    nl->blk_build = -1;
     if ((rc = rh_nlist_owners(s)) < 0) return rc;
     if ((rc = rh_nlist_scratch(s, s->nthreads)) < 0) return rc;
     carry_restore(s);
@@ -336,7 +342,15 @@ int rh_nlist_owners(rh_sim *s)
     for (long i = 0; i < s->n; i++)
         for (long k = nl->start[i]; k < nl->start[i + 1]; k++) nl->own[k] = (int32_t)i;
     nl->own_ok = 1;
+    nl->blk_build = -1;
     return 0;
+}
+
+/* Parts of a step with nthreads > 1 threads: enough to balance two cores of different
+ * speed to an eighth (and fixed, so that 2 to 8 threads give the same results). */
+static int parts_for(int nthreads)
+{
+    return nthreads > 8 ? nthreads : 8;
 }
 
 int rh_nlist_scratch(rh_sim *s, int nthreads)
@@ -349,10 +363,31 @@ int rh_nlist_scratch(rh_sim *s, int nthreads)
         nl->nscr = 1;
         nl->nscr_n = s->n;
     }
-    if (nthreads <= nl->nscr) return 0;
-    double *t = realloc(nl->tforce, (size_t)nthreads * 3 * (size_t)s->n * sizeof *t);
+    if (nthreads == 1 || nthreads == nl->nscr) return 0;
+    /* a team of another size: buffers for its parts, new threads */
+    rh_team_free(nl->team);
+    nl->team = NULL;
+    nl->nscr = 1;
+    const int np = parts_for(nthreads);
+    double *t = realloc(nl->tforce, (size_t)np * 3 * (size_t)s->n * sizeof *t);
     if (!t) return RH_ENOMEM;
     nl->tforce = t;
+    nl->nblk = (s->n + RH_BLOCK - 1) / RH_BLOCK;
+    unsigned char *b = realloc(nl->blk, (size_t)np * (size_t)nl->nblk);
+    if (!b) return RH_ENOMEM;
+    nl->blk = b;
+    nl->blk_build = -1;
+    int *bnd = realloc(nl->part_bnd, (size_t)(nthreads + 1) * sizeof *bnd);
+    if (!bnd) return RH_ENOMEM;
+    nl->part_bnd = bnd;
+    for (int k = 0; k <= nthreads; k++) bnd[k] = np * k / nthreads;
+    double *busy = realloc(nl->busy, (size_t)nthreads * 8 * sizeof *busy);
+    if (!busy) return RH_ENOMEM;
+    nl->busy = busy;
+    memset(busy, 0, (size_t)nthreads * 8 * sizeof *busy);
+    nl->busy_steps = 0;
+    if (rh_team_new(&nl->team, nthreads) < 0) return RH_ENOMEM;
+    nl->nparts = np;
     nl->nscr = nthreads;
     return 0;
 }

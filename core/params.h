@@ -73,12 +73,13 @@ void rh_params_get(const rh_params *p, const rh_param_desc *d, char *buf, size_t
 /* Cross-parameter checks (r_small <= r_large, skin positive, ...). */
 int rh_params_check(const rh_params *p, char *why, size_t whylen);
 /* The largest time step advised for these parameters (docs/performance.md): a tenth of the
- * contact duration pi/omega of the lightest pair (two small disks; omega^2 = 2 max(k_n,
- * k_t (1 + 1/inertia)) / m_small, the normal and the tangential-rotational mode), and at
- * most 0.2 over each damping rate (normal and tangential dashpot, drag).  Measured for
- * veval=predict: the mean shear stress and pressure stay within 1% of their dt -> 0 values
- * (docs/performance.md); veval=half is first order and gets a fifth of it.  The stability
- * limit is near 4.5 times the advised dt. */
+ * contact duration t_c = pi/omega of the lightest pair (two small disks; omega^2 = 2
+ * max(k_n, k_t (1 + 1/inertia)) / m_small, the normal and the tangential-rotational mode),
+ * and at most 0.2 over each damping rate (normal and tangential dashpot, drag).  Measured
+ * with veval=predict at phi = 0.79 and 0.80: no dt up to 0.3 t_c moved <sigma_xy> or <p>
+ * beyond the statistical resolution (1.5-6%), 0.35 t_c lowered them by 20-30%, and the
+ * integrator fails (RH_EUNSTABLE) near 0.47 t_c; at t_c/10 the second-order bias is then
+ * below ~0.3%.  veval=half is first order and gets a fifth. */
 double rh_dt_advised(const rh_params *p);
 
 #endif

@@ -39,12 +39,27 @@ typedef struct rh_nlist {
     int32_t *own;
     long own_cap;
     int own_ok;
-    /* force buffers of the threads when there are several (3 n doubles each: fx, fy, tq),
-     * summed in thread order after the force loop; nscr of them (1: none), for n = nscr_n */
-    int nscr;
+    /* With several threads the step is cut into nparts fixed parts (slot ranges, pair-list
+     * ranges), the threads take consecutive runs of parts (part_bnd[t] .. part_bnd[t+1]),
+     * and every part of the pairs has its own force buffer (3 n doubles: fx, fy, tq), summed
+     * in part order: the results depend on the parts only, never on which thread ran which,
+     * so the runs can move between threads to balance them (cores of a VM differ in speed
+     * from minute to minute).  nscr threads (1: none of this), for n = nscr_n. */
+    int nscr, nparts;
     long nscr_n;
     double *tforce;
+    struct rh_team *team; /* the threads (core/team.h) */
+    int *part_bnd;        /* nscr + 1 */
+    double *busy;         /* per thread, 8 doubles apart: seconds at work since the last look */
+    long busy_steps;
+    /* which blocks of RH_BLOCK slots each part of the pairs touches (nparts rows of nblk
+     * flags), so that its buffer is zeroed and summed only there: buffers then cross
+     * between the cores only where the parts meet; valid for the list of build blk_build
+     * (-1: to be found again) */
+    unsigned char *blk;
+    long nblk, blk_build;
 } rh_nlist;
+#define RH_BLOCK 64
 
 struct rh_sim {
     rh_params p;
@@ -83,7 +98,7 @@ int rh_nlist_build(rh_sim *s); /* sorts particles by cell, rebuilds, carries his
 int rh_nlist_needs_build(const rh_sim *s);
 int rh_nlist_history_enable(rh_sim *s, int on);
 int rh_nlist_owners(rh_sim *s);              /* derives own[] when !own_ok */
-int rh_nlist_scratch(rh_sim *s, int nthreads); /* force buffers for nthreads threads */
+int rh_nlist_scratch(rh_sim *s, int nthreads); /* buffers and team for nthreads threads */
 
 /* Lees-Edwards minimum image of r_i - r_j; returns the x-velocity shift of j's image
  * relative to j itself (0 or -+gdot*L, to be added to v_i - v_j). */
@@ -111,22 +126,22 @@ static inline double rh_le_image(const rh_sim *s, double *dx, double *dy)
 /* contact.c: evaluates contact forces and torques into fx/fy/tq (which it zeroes first)
  * and fills the contact parts of s->obs. */
 void rh_contact_forces(rh_sim *s);
-/* The same in parts, for a caller that runs its own parallel region: thread t of nth
- * (nth = rh_contact_threads()) evaluates its share of the pairs (equal consecutive parts of
- * the list) into its accumulators, which it zeroes first: fx/fy/tq when nth = 1, else its
- * own buffers nl.tforce + 3 n t, which the caller sums into fx/fy/tq in thread order
- * (rh_contact_sum(); each thread writes only its own buffer, so no cache line travels
- * between the cores until the sum), and its sums into acc[t]; rh_contact_finish() makes the
- * observables of the acc[] of all threads, in thread order.  nl.own must be valid. */
+/* The same in parts, for a caller that runs its own team's work (core/team.h): part q of
+ * np = nl.nparts (equal consecutive ranges of the pair list) into its accumulators, which
+ * it zeroes first: fx/fy/tq when np = 1, else its own buffers nl.tforce + 3 n q, which the
+ * caller sums into fx/fy/tq in part order with rh_contact_sum(), and its sums into acc[q];
+ * rh_contact_finish() makes the observables of acc[0 .. np), in part order.  nl.own must
+ * be valid (own_ok). */
 typedef struct rh_cacc {
-    double wxx, wyy, wxy, wyx, eel, ddash, dfric, maxov;
+    _Alignas(64) double wxx; /* whole cache lines: each part's written by its thread */
+    double wyy, wxy, wyx, eel, ddash, dfric, maxov;
     long nc, ns;
 } rh_cacc;
-int rh_contact_threads(const rh_sim *s);
-void rh_contact_part(rh_sim *s, int t, int nth, double dth, rh_cacc *acc);
-void rh_contact_finish(rh_sim *s, const rh_cacc *acc, int nth);
-/* fx/fy/tq of slots i0..i1 as the sum of the nth > 1 threads' buffers, in thread order. */
-void rh_contact_sum(rh_sim *s, int nth, long i0, long i1);
+int rh_contact_threads(const rh_sim *s); /* threads of the step now: 1 or nl.nscr */
+void rh_contact_part(rh_sim *s, int q, int np, double dth, rh_cacc *acc);
+void rh_contact_finish(rh_sim *s, const rh_cacc *acc, int np);
+/* fx/fy/tq of slots i0..i1 as the sum of the np > 1 parts' buffers, in part order. */
+void rh_contact_sum(rh_sim *s, int np, long i0, long i1);
 /* The same at a state set from outside (prepare, set-phi, a given configuration): the
  * springs are taken as they are, without a step's increment (as LAMMPS's setup). */
 void rh_contact_forces_setup(rh_sim *s);
