@@ -15,19 +15,25 @@ import time
 
 
 class Conn:
+    """Lines from the socket, split a chunk at a time (a per-line split of a large buffer is
+    quadratic, and the client shares the two cores with the daemon)."""
+
     def __init__(self, path):
         self.s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
         self.s.connect(path)
-        self.buf = b""
+        self.part = b""
+        self.lines = []
+        self.pos = 0
 
     def line(self):
-        while b"\n" not in self.buf:
+        while self.pos == len(self.lines):
             chunk = self.s.recv(1 << 20)
             if not chunk:
                 raise RuntimeError("daemon closed the connection")
-            self.buf += chunk
-        out, self.buf = self.buf.split(b"\n", 1)
-        return out.decode()
+            *whole, self.part = (self.part + chunk).split(b"\n")
+            self.lines, self.pos = whole, 0
+        self.pos += 1
+        return self.lines[self.pos - 1].decode()
 
     def cmd(self, text):
         """Sends one command; returns (reply, lines that came before it)."""

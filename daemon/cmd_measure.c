@@ -121,7 +121,6 @@ int rhd_cmd_subscribe(rhd_call *c)
     s->every = every;
     s->dstrain = dstrain;
     s->last_strain = rhd_engine_strain(e);
-    s->dropped = 0;
     proto_ok_begin(c->out);
     proto_kv_str(c->out, "stream", rhd_streams()[k].name);
     if (every)

@@ -73,6 +73,13 @@ static int set_params(rhd_call *c, int n, const char *const *keys, const char *c
     kv_state(c);
     proto_kv_long(c->out, "reset", 1);
     proto_kv_long(c->out, "stopped", stopped);
+    /* beyond the time step docs/performance.md advises, the means are biased (0.35 t_c) and
+     * later unstable (0.47 t_c): said at every change while it lasts, never refused */
+    const double adv = rh_dt_advised(rh_sim_params(e->sim));
+    if (rh_sim_params(e->sim)->dt > adv) {
+        proto_kv_str(c->out, "warning", "dt_above_advised");
+        proto_kv_double(c->out, "dt_advised", adv);
+    }
     return rhd_ok_end(c);
 }
 

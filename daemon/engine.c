@@ -37,8 +37,6 @@ int rhd_engine_init(rhd_engine *e, rhd_queues *q, const rhd_config *cfg, char *w
     }
     rh_meas_reset(e->meas, e->sim);
     proto_out_init(&e->out);
-    for (int k = 0; k < RHD_MAX_STREAMS; k++)
-        proto_out_init(&e->rec[k]);
     return 0;
 }
 
@@ -48,7 +46,56 @@ static void peer_free(rhd_peer *p)
         next = m->next;
         free(m);
     }
+    free(p->batch.buf);
     free(p);
+}
+
+/* ---- batches of data records (engine.h) ---- */
+
+/* Hands p's batch to the loop thread as one RECORD blob. */
+static void batch_send(rhd_engine *e, rhd_peer *p)
+{
+    rhd_batch *bt = &p->batch;
+    if (!bt->nrec) return;
+    rhd_blob *b = rhd_blob_new(p->id, RHD_OUT_RECORD, bt->buf, bt->len);
+    if (b) {
+        b->nrec = bt->nrec;
+        b->raw = 1;
+        b->dropped = bt->dropped;
+        rhd_outbox_post(e->q, b);
+    } else { /* told as dropped with the next batch */
+        p->src_dropped += bt->dropped + bt->nrec;
+    }
+    e->batched -= bt->nrec;
+    bt->len = 0, bt->nrec = 0, bt->dropped = 0;
+}
+
+static void batch_send_all(rhd_engine *e)
+{
+    if (e->batched)
+        for (rhd_peer *p = e->peers; p; p = p->next) batch_send(e, p);
+    e->batch_sent = uv_hrtime();
+}
+
+/* Adds one record (a struct rhd_rec) to p's batch; returns 0, or -1 when there is no
+ * memory for it. */
+static int batch_add(rhd_engine *e, rhd_peer *p, const char *text, size_t len)
+{
+    rhd_batch *bt = &p->batch;
+    if (bt->len + len > bt->cap) {
+        size_t cap = bt->cap ? bt->cap : 4096;
+        while (cap < bt->len + len) cap *= 2;
+        char *buf = realloc(bt->buf, cap);
+        if (!buf) return -1;
+        bt->buf = buf, bt->cap = cap;
+    }
+    if (!bt->nrec) bt->dropped = p->src_dropped, p->src_dropped = 0;
+    memcpy(bt->buf + bt->len, text, len);
+    bt->len += len;
+    bt->nrec++;
+    e->batched++;
+    if (bt->len >= RHD_BATCH_BYTES) batch_send(e, p);
+    return 0;
 }
 
 void rhd_engine_free(rhd_engine *e)
@@ -59,8 +106,6 @@ void rhd_engine_free(rhd_engine *e)
     }
     e->peers = NULL;
     proto_out_free(&e->out);
-    for (int k = 0; k < RHD_MAX_STREAMS; k++)
-        proto_out_free(&e->rec[k]);
     rh_meas_free(e->meas);
     rh_sim_free(e->sim);
     e->meas = NULL;
@@ -115,8 +160,18 @@ int rhd_engine_subscribers(const rhd_engine *e)
 
 /* ---- output ---- */
 
+static rhd_peer *peer_find(rhd_engine *e, uint64_t id);
+
 void rhd_engine_send(rhd_engine *e, uint64_t client, int kind, const char *text, size_t len)
 {
+    if (e->batched) { /* what the peer was sent before this goes before it */
+        if (client == RHD_ALL_CLIENTS)
+            batch_send_all(e);
+        else {
+            rhd_peer *p = peer_find(e, client);
+            if (p) batch_send(e, p);
+        }
+    }
     rhd_blob *b = rhd_blob_new(client, kind, text, len);
     if (!b) {
         rhd_log("out of memory: a message for client %llu is lost", (unsigned long long)client);
@@ -224,6 +279,7 @@ static void peer_remove(rhd_engine *e, uint64_t id)
             rhd_peer *p = *pp;
             *pp = p->next;
             peer_unsubscribe_all(e, p);
+            e->batched -= p->batch.nrec; /* the client is gone */
             peer_free(p);
             return;
         }
@@ -327,8 +383,9 @@ static void post_records(rhd_engine *e)
 {
     const rh_obs *ob = rh_sim_obs(e->sim);
     const rhd_stream *st = rhd_streams();
-    int done[RHD_MAX_STREAMS] = {0}; /* 0: not formatted yet, 1: in e->rec[k], -1: failed */
-    long queued = atomic_load_explicit(&e->q->out_records, memory_order_relaxed);
+    int done[RHD_MAX_STREAMS] = {0}; /* taken into rec[k] */
+    rhd_rec rec[RHD_MAX_STREAMS];
+    long queued = atomic_load_explicit(&e->q->out_records, memory_order_relaxed) + e->batched;
     for (rhd_peer *p = e->peers; p; p = p->next) {
         if (!p->nsubs) continue;
         for (int k = 0; st[k].name; k++) {
@@ -338,27 +395,23 @@ static void post_records(rhd_engine *e)
                          : !(fabs(ob->strain - s->last_strain) >= s->dstrain))
                 continue;
             s->last_strain = ob->strain;
-            if (queued >= RHD_OUTBOX_MAX_RECORDS) {
-                s->dropped++;
-                continue;
-            }
             if (!done[k]) {
-                proto_out_reset(&e->rec[k]);
-                done[k] = st[k].format(e, &e->rec[k]) == 0 && !e->rec[k].overflow ? 1 : -1;
+                memset(&rec[k], 0, sizeof rec[k]);
+                rec[k].stream = k;
+                st[k].take(e, rec[k].v);
+                done[k] = 1;
             }
-            rhd_blob *b = done[k] > 0
-                              ? rhd_blob_new(p->id, RHD_OUT_RECORD, e->rec[k].buf, e->rec[k].len)
-                              : NULL;
-            if (!b) {
-                s->dropped++;
+            if (queued >= RHD_OUTBOX_MAX_RECORDS ||
+                batch_add(e, p, (const char *)&rec[k], sizeof rec[k]) < 0) {
+                /* counted after the records already batched */
+                batch_send(e, p);
+                p->src_dropped++;
                 continue;
             }
-            b->dropped = s->dropped;
-            s->dropped = 0;
-            rhd_outbox_post(e->q, b);
             queued++;
         }
     }
+    if (e->batched && uv_hrtime() - e->batch_sent >= RHD_BATCH_NS) batch_send_all(e);
 }
 
 void rhd_as_value(char *dst, size_t size, const char *msg)
@@ -427,6 +480,7 @@ static void step(rhd_engine *e)
 
 static void engine_exit(rhd_engine *e)
 {
+    batch_send_all(e);
     rhd_files_shutdown(e);
     rhd_answer_waits(e, 0, 0);
     char buf[256];
@@ -455,6 +509,7 @@ void rhd_engine_main(void *arg)
             step(e);
             release_held(e);
         } else if (atomic_load_explicit(&e->q->in_count, memory_order_acquire) == 0) {
+            batch_send_all(e);
             rhd_files_idle(e); /* pending recorded samples reach the file before we sleep */
             rhd_inbox_wait(e->q);
         }

@@ -24,6 +24,11 @@
 /* RECORD blobs allowed in the outbox before the engine drops records at the source (only
  * reached when the loop thread falls behind the simulation). */
 #define RHD_OUTBOX_MAX_RECORDS 16384
+/* A batch of records goes to the loop thread when this much time has passed since the last
+ * one went (nanoseconds), when it holds this many bytes, before anything else for the same
+ * peer, and before the simulation thread sleeps. */
+#define RHD_BATCH_NS (1000 * 1000)
+#define RHD_BATCH_BYTES (32 * 1024)
 
 enum rhd_state { RHD_EMPTY = 0, RHD_READY, RHD_RUNNING, RHD_PAUSED, RHD_UNSTABLE };
 
@@ -32,8 +37,18 @@ typedef struct rhd_sub {
     long every;         /* a record at every step divisible by every (0: use dstrain) */
     double dstrain;     /* a record whenever the strain moved this far since the last */
     double last_strain; /* strain at the last record (or the subscription) */
-    long dropped;       /* records dropped at the source, reported with the next one */
 } rhd_sub;
+
+/* A peer's data records not yet handed to the loop thread.  Handing one over costs a lock,
+ * a wake-up and cache lines crossing cores (microseconds, against a step of tens of
+ * microseconds), so the records of about a millisecond go as one blob; anything else for
+ * the peer (a reply, an event) sends the batch first, so the order is kept. */
+typedef struct rhd_batch {
+    char *buf;
+    size_t len, cap;
+    long nrec;    /* records in buf */
+    long dropped; /* records dropped at the source before buf's */
+} rhd_batch;
 
 typedef struct rhd_peer {
     uint64_t id;
@@ -41,6 +56,8 @@ typedef struct rhd_peer {
     int nsubs;
     int waiting; /* a `wait` is pending: later commands are held */
     int closing; /* `quit` or end of input seen: later lines are ignored */
+    rhd_batch batch;
+    long src_dropped; /* records dropped at the source since the last batch began */
     rhd_msg *held, *held_tail;
     struct rhd_peer *next;
 } rhd_peer;
@@ -68,8 +85,9 @@ typedef struct rhd_engine {
     uint64_t msg_posted; /* when the message being executed was queued (uv_hrtime) */
     proto_req req;
     proto_out out;                  /* the reply being built */
-    proto_out rec[RHD_MAX_STREAMS]; /* data records of the current step */
     rh_switch sw;                   /* switching detector (set-switch, cmd_stress.c) */
+    long batched;                   /* records in the peers' batches */
+    uint64_t batch_sent;            /* uv_hrtime() when batches last went out */
 } rhd_engine;
 
 int rhd_engine_init(rhd_engine *e, rhd_queues *q, const rhd_config *cfg, char *why, size_t whylen);

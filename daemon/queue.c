@@ -92,6 +92,8 @@ rhd_blob *rhd_blob_new(uint64_t client, int kind, const char *text, size_t len)
     b->next = NULL;
     b->client = client;
     b->kind = kind;
+    b->nrec = kind == RHD_OUT_RECORD;
+    b->raw = 0;
     b->dropped = 0;
     b->len = len;
     if (len) memcpy(b->text, text, len);
@@ -109,7 +111,7 @@ void rhd_outbox_post(rhd_queues *q, rhd_blob *b)
         q->out_head = b;
     q->out_tail = b;
     if (b->kind == RHD_OUT_RECORD)
-        atomic_fetch_add_explicit(&q->out_records, 1, memory_order_relaxed);
+        atomic_fetch_add_explicit(&q->out_records, b->nrec, memory_order_relaxed);
     uv_async_t *wake = q->wake;
     uv_mutex_unlock(&q->out_mu);
     if (wake) uv_async_send(wake);
@@ -122,7 +124,7 @@ rhd_blob *rhd_outbox_take(rhd_queues *q)
     q->out_head = q->out_tail = NULL;
     long nrec = 0;
     for (rhd_blob *p = b; p; p = p->next)
-        nrec += p->kind == RHD_OUT_RECORD;
+        nrec += p->kind == RHD_OUT_RECORD ? p->nrec : 0;
     atomic_fetch_sub_explicit(&q->out_records, nrec, memory_order_relaxed);
     uv_mutex_unlock(&q->out_mu);
     return b;

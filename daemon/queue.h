@@ -49,7 +49,9 @@ typedef struct rhd_blob {
     struct rhd_blob *next;
     uint64_t client; /* or RHD_ALL_CLIENTS */
     int kind;        /* enum rhd_blob_kind */
-    long dropped;    /* RECORD: records of this stream dropped at the source before it */
+    long nrec;       /* RECORD: the records in text (the engine batches them) */
+    int raw;         /* RECORD: text holds nrec struct rhd_rec (streams.h), not yet lines */
+    long dropped;    /* RECORD: records dropped at the source before these */
     size_t len;
     char text[]; /* len bytes of complete lines */
 } rhd_blob;
@@ -62,7 +64,7 @@ typedef struct rhd_queues {
 
     uv_mutex_t out_mu;
     rhd_blob *out_head, *out_tail;
-    atomic_long out_records; /* RECORD blobs in the outbox, for the source-side bound */
+    atomic_long out_records; /* data records in the outbox, for the source-side bound */
     uv_async_t *wake;        /* the loop's async handle; NULL until the loop sets it */
 
     atomic_int nclients; /* connected clients, kept by the loop, shown by `status` */

@@ -14,6 +14,7 @@
 #include "line.h"
 #include "listen.h"
 #include "log.h"
+#include "streams.h"
 #include "parse.h"
 
 #define READ_BUF  65536
@@ -172,10 +173,10 @@ static void purge_records(rhd_client *c)
         }
         *pp = b->next;
         if (!first) first = pp;
-        c->q_records--;
+        c->q_records -= b->nrec;
         c->q_rec_bytes -= b->len;
+        n += b->nrec;
         free(b);
-        n++;
     }
     c->q_tail = tail;
     n += c->dropped;
@@ -230,7 +231,7 @@ static void queue_append(rhd_client *c, rhd_blob *b)
         c->q_head = b;
     c->q_tail = b;
     if (b->kind == RHD_OUT_RECORD) {
-        c->q_records++;
+        c->q_records += b->nrec;
         c->q_rec_bytes += b->len;
     } else {
         c->q_reply_bytes += b->len;
@@ -244,7 +245,7 @@ static rhd_blob *queue_pop(rhd_client *c)
     if (!c->q_head) c->q_tail = NULL;
     b->next = NULL;
     if (b->kind == RHD_OUT_RECORD) {
-        c->q_records--;
+        c->q_records -= b->nrec;
         c->q_rec_bytes -= b->len;
     } else {
         c->q_reply_bytes -= b->len;
@@ -312,7 +313,7 @@ static void client_push(rhd_client *c, rhd_blob *b)
         else if (c->q_records <= RHD_REC_MAX / 2 && c->q_rec_bytes <= RHD_REC_BYTES / 2)
             c->dropping = 0;
         if (c->dropping) {
-            c->dropped++;
+            c->dropped += b->nrec;
             free(b);
             return;
         }
@@ -523,7 +524,8 @@ static void on_wake(uv_async_t *h)
     rhd_blob *b = rhd_outbox_take(s->q);
     while (b) {
         rhd_blob *next = b->next;
-        deliver(s, b);
+        if (b->kind == RHD_OUT_RECORD && b->raw) b = rhd_streams_render(b);
+        if (b) deliver(s, b);
         b = next;
     }
 }

@@ -1,22 +1,36 @@
 /* Data streams a client can subscribe to (`subscribe NAME every=K|dstrain=X`).
  *
- * One table: a name and a formatter that writes one `data NAME key=value ...` line from
- * the step just made.  The engine calls a formatter only at a step where some subscriber
- * is due, once per stream however many subscribers want it.  A new stream is one entry
- * here and a paragraph in docs/protocol.md. */
+ * One table: a name, what a record holds, and how it is written.  At a step where some
+ * subscriber is due the simulation thread takes the record's numbers (once per stream,
+ * however many subscribers want it) and batches them raw; the loop thread writes the
+ * `data NAME key=value ...` lines when it delivers the batch.  Formatting seventeen digits
+ * of a dozen numbers costs microseconds: on the loop thread that is off the step's path.
+ * A new stream is one entry here and a paragraph in docs/protocol.md. */
 #ifndef RHD_STREAMS_H
 #define RHD_STREAMS_H
 
 #include "engine.h"
 
+#define RHD_REC_VALS 12
+
+/* One record as the simulation thread took it. */
+typedef struct rhd_rec {
+    int stream; /* index into the table */
+    double v[RHD_REC_VALS];
+} rhd_rec;
+
 typedef struct rhd_stream {
     const char *name;
-    int (*format)(const rhd_engine *e, proto_out *o); /* 0, or RH_ENOMEM */
+    void (*take)(const rhd_engine *e, double *v);  /* simulation thread */
+    int (*format)(const double *v, proto_out *o); /* loop thread; 0, or RH_ENOMEM */
 } rhd_stream;
 
 /* The table, terminated by an entry with name == NULL (at most RHD_MAX_STREAMS). */
 const rhd_stream *rhd_streams(void);
 /* Index of the stream called name, or -1. */
 int rhd_stream_find(const char *name);
+/* A RECORD blob whose text holds b->nrec rhd_rec (b->raw) as one of their lines; b is freed.
+ * NULL when there is no memory for it (the records are lost, and logged). */
+rhd_blob *rhd_streams_render(rhd_blob *b);
 
 #endif

@@ -155,6 +155,14 @@ dl_check "set-param seed=7 empties the sample" dl_prefix "$DL_REPLY" "ok seed=7 
 dl_cmd a "prepare"
 dl_cmd a "set-rate 1"
 dl_cmd a "set-param dt=0.5"
+dl_check "dt=0.5: warning=dt_above_advised" dl_has "$DL_REPLY" " warning=dt_above_advised dt_advised="
+dl_check "dt_advised is 0.197 at the paper's parameters" near "$(kv dt_advised)" 0.1969 1e-3
+dl_cmd a "set-param dt=0.15"
+dl_check "dt=0.15: no warning" ! dl_has "$DL_REPLY" "warning="
+dl_cmd a "set-param veval=half"
+dl_check "dt=0.15 with veval=half (first order): warning, dt_advised a fifth" \
+    near "$(kv dt_advised)" 0.03937 1e-3
+dl_cmd a "set-param veval=predict dt=0.5"
 dl_cmd a "run steps=1000"
 dl_cmd a "wait"
 dl_check "an absurd dt: the wait is answered err unstable" dl_prefix "$DL_REPLY" "err unstable "
