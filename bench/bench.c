@@ -36,6 +36,12 @@
  *       bisects the dt between a stable `lo` and an unstable `hi` (RH_EUNSTABLE within
  *       `steps` steps) down to a relative width tol.
  *
+ *   rheod-bench sync [threads=2] [steps=100000]
+ *       what the threads of a step pay to meet on this machine: the time of one
+ *       rh_team_barrier (all threads spinning, nothing else to do) and of one rh_team_run
+ *       of an empty job (the hand-over to the team and back), each the best of 5 rounds of
+ *       `steps`.  A step on the team meets four times (docs/performance.md).
+ *
  * Every other key=value goes to rh_sim_set_param (n, phi, mu, skin, dt, ...).  Exit status
  * 0, 1 on a usage error, 2 when the core refused or failed. */
 #define _GNU_SOURCE
@@ -50,6 +56,7 @@
 #include "lammps_data.h"
 #include "measure.h"
 #include "sim.h"
+#include "team.h"
 
 static char why[512];
 
@@ -68,7 +75,7 @@ static int fail(int rc, const char *what)
 
 static void usage(void)
 {
-    fprintf(stderr, "usage: rheod-bench prepare|speed|dt|skin|stability [key=value ...] "
+    fprintf(stderr, "usage: rheod-bench prepare|speed|dt|skin|stability|sync [key=value ...] "
                     "(see bench/bench.c)\n");
 }
 
@@ -446,6 +453,45 @@ static int cmd_stability(const opts_t *o, rh_params p)
     return 0;
 }
 
+static void sync_barriers(void *arg, int tid, int nth)
+{
+    (void)tid, (void)nth;
+    void **a = arg;
+    rh_team *t = a[0];
+    const long n = *(const long *)a[1];
+    for (long i = 0; i < n; i++) rh_team_barrier(t);
+}
+
+static void sync_nothing(void *arg, int tid, int nth)
+{
+    (void)arg, (void)tid, (void)nth;
+}
+
+static int cmd_sync(const opts_t *o)
+{
+    const int nth = o->threads > 1 ? (int)o->threads : 2;
+    rh_team *t;
+    int rc = rh_team_new(&t, nth);
+    if (rc < 0) return snprintf(why, sizeof why, "no team of %d threads", nth), fail(rc, "sync");
+    long n = o->steps;
+    double best_b = INFINITY, best_r = INFINITY;
+    for (int round = 0; round < 5; round++) {
+        void *arg[2] = {t, &n};
+        double t0 = now(CLOCK_MONOTONIC);
+        rh_team_run(t, sync_barriers, arg);
+        double tb = (now(CLOCK_MONOTONIC) - t0) / (double)n;
+        t0 = now(CLOCK_MONOTONIC);
+        for (long i = 0; i < n; i++) rh_team_run(t, sync_nothing, NULL);
+        double tr = (now(CLOCK_MONOTONIC) - t0) / (double)n;
+        best_b = tb < best_b ? tb : best_b;
+        best_r = tr < best_r ? tr : best_r;
+    }
+    rh_team_free(t);
+    printf("threads=%d barrier_us=%.3f run_us=%.3f rounds=5 each=%ld\n", nth, 1e6 * best_b,
+           1e6 * best_r, n);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) return usage(), 1;
@@ -457,6 +503,7 @@ int main(int argc, char **argv)
     if (strcmp(argv[1], "dt") == 0) return cmd_dt(&o, p);
     if (strcmp(argv[1], "stability") == 0) return cmd_stability(&o, p);
     if (strcmp(argv[1], "skin") == 0) return cmd_skin(&o, p);
+    if (strcmp(argv[1], "sync") == 0) return cmd_sync(&o);
     usage();
     return 1;
 }

@@ -9,6 +9,10 @@
 #           100000 (fewer steps there); rheod with 1 and 2 threads and with mu = 0, LAMMPS with
 #           1 process (and 2 MPI ranks at N=4900).  Each run `reps` times; the table shows the
 #           best run (the machine is shared: the best is the least disturbed) and the spread.
+#   machine what two threads can reach here: the single-threaded N=4900 scene pinned to each
+#           core (taskset), alone and both at once, and so the ceiling (r0 + r1) / max(r0, r1)
+#           of a two-thread speed-up over the faster core; the team's barrier and hand-over
+#           costs (rheod-bench sync).
 #   memory  bytes per particle, and a few steps at N = 1e6.
 #   daemon  the standard scene through build/bin/rheod (import-lammps, run, one client
 #           subscribed to every step's stress) against the bare core on the same file.
@@ -17,7 +21,7 @@
 #           relative to the smallest dt; the stability limit by bisection; a plot
 #           (docs/dt_error.png, with gnuplot).
 #
-# keys [defaults]: parts [speed,memory,daemon,dt]  reps [3]  build [build]  work [a new
+# keys [defaults]: parts [machine,speed,memory,daemon,dt]  reps [3]  build [build]  work [a new
 #   temporary folder]  keep [0]  long [0] (long=1: the dt study over 4x the strain)
 #   plot [docs/dt_error.png]  lammps [1] (0: rheod only)
 # Needs: a built tree (cmake --build build), python3; LAMMPS (`lmp`, Debian package lammps)
@@ -28,7 +32,7 @@ set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$here/.." && pwd)
-parts=speed,memory,daemon,dt reps=3 build=build work="" keep=0 long=0 lammps=1
+parts=machine,speed,memory,daemon,dt reps=3 build=build work="" keep=0 long=0 lammps=1
 plot=$root/docs/dt_error.png
 for kv in "$@"; do
     case "$kv" in
@@ -149,6 +153,21 @@ rheod_rate() { # N steps warm threads mu [more keys] -> rate
 }
 
 summary=()
+if has machine && [ "$(nproc)" -ge 2 ] && command -v taskset >/dev/null; then
+    say ""
+    say "== the machine: N=4900 on one thread pinned to each core (best of $reps), and the team's sync"
+    pinned() { taskset -c "$1" "$bench" speed data="$(data 4900)" steps=10000 warm=1000 | sed -n 's/.* rate=\([^ ]*\) .*/\1/p'; }
+    read -r c0 s0 <<<"$(best_of pinned 0)"
+    read -r c1 s1 <<<"$(best_of pinned 1)"
+    both=$( (pinned 0 >"$work/both0") & pinned 1; wait; cat "$work/both0")
+    both=$(tr '\n' ' ' <<<"$both")
+    ceil=$(awk -v a="$c0" -v b="$c1" 'BEGIN { m = a > b ? a : b; printf "%.2f", (a + b) / m }')
+    sync=$("$bench" sync threads=2 steps=100000)
+    say "core 0: $c0 (+-$s0%); core 1: $c1 (+-$s1%); both at once (core 1, core 0): $both"
+    say "ceiling of a two-thread speed-up over the faster core: $ceil; team sync: $sync"
+    summary+=("machine core0=$c0 core1=$c1 together=[$both] ceiling_2t=$ceil $sync")
+fi
+
 if has speed; then
     say ""
     say "== speed: phi=0.79 gdot=1e-4 dt=0.01, particle-steps per second (best of $reps, spread)"
@@ -207,17 +226,23 @@ if has daemon; then
         sleep 0.1
     done
     declare -A best=([core]=0 [0]=0 [1]=0 [100]=0)
+    ratios=() # per round: daemon with every=1 over the bare core of the same round
     for ((q = 0; q < reps; q++)); do # interleaved, so that all see the same machine
         r=$(rheod_rate 4900 20000 2000 1 1)
         say "   bare core: rate=$r"
+        rc=$r
         best[core]=$(awk -v a="$r" -v b="${best[core]}" 'BEGIN { print (a > b ? a : b) }')
         for every in 0 1 100; do # 0: nobody subscribed
             d=$(python3 "$here/daemon_run.py" "$sock" "$f" warm=2000 steps=20000 every=$every)
             say "   daemon, stress every=$every: $d"
             r=$(sed -n 's/.* rate=\([^ ]*\) .*/\1/p' <<<"$d")
             best[$every]=$(awk -v a="$r" -v b="${best[$every]}" 'BEGIN { print (a > b ? a : b) }')
+            [ "$every" = 1 ] && ratios+=("$(awk -v a="$r" -v b="$rc" 'BEGIN { printf "%.3f", a / b }')")
         done
     done
+    med=$(printf '%s\n' "${ratios[@]}" | sort -g | awk '{ v[NR] = $1 } END {
+        printf "%.3f", NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }')
+    say "daemon with stress every=1 over the bare core, round by round: ${ratios[*]} (median $med)"
     kill "$dpid" 2>/dev/null || true
     wait "$dpid" 2>/dev/null || true
     line="bare core ${best[core]}"
@@ -226,7 +251,7 @@ if has daemon; then
         line+="; daemon with stress every=$every: ${best[$every]} ($ov% slower)"
     done
     say "best of $reps: $line"
-    summary+=("daemon $line")
+    summary+=("daemon $line; every=1/core median of rounds $med")
 fi
 
 if has dt; then

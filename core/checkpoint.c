@@ -36,10 +36,11 @@
 #include "state.h"
 
 _Static_assert(sizeof(long) == 8, "long is stored as a 64-bit integer");
-/* The lists below name every field of rh_obs and rh_prog: a new field must be added to
- * them (and to docs/files.md) before this assertion is updated. */
+/* The lists below name every field of rh_obs, rh_prog and rh_switch: a new field must be
+ * added to them (and to docs/files.md) before this assertion is updated. */
 _Static_assert(sizeof(rh_obs) == 26 * 8, "rh_obs changed: update obs_fields in checkpoint.c");
 _Static_assert(sizeof(rh_prog) == 45 * 8, "rh_prog changed: update prog_fields in checkpoint.c");
+_Static_assert(sizeof(rh_switch) == 33 * 8, "rh_switch changed: update sw_fields in checkpoint.c");
 
 enum { CK_SAVE, CK_LOAD };
 
@@ -410,6 +411,27 @@ static const field prog_fields[] = {
     FD(rh_prog, osc.c3),       FD(rh_prog, osc.s5),       FD(rh_prog, osc.c5),
     FD(rh_prog, osc.ssum),
 };
+/* dwell[RH_SW_FLUID] and dwell[RH_SW_SOLID] as dwell_fluid.NAME and dwell_solid.NAME */
+#define FW(t, st, idx, f)                                                                          \
+    {                                                                                              \
+        "dwell_" st "." #f, t, offsetof(rh_switch, dwell[idx].f)                                   \
+    }
+#define DWELL(st, idx)                                                                             \
+    FW('l', st, idx, count), FW('d', st, idx, sum_strain), FW('d', st, idx, sum_strain2),          \
+        FW('d', st, idx, sum_time), FW('d', st, idx, sum_time2), FW('d', st, idx, occupied)
+static const field sw_fields[] = {
+    FI(rh_switch, on),           FI(rh_switch, var),          FD(rh_switch, low),
+    FD(rh_switch, high),         FD(rh_switch, smooth),       FD(rh_switch, ema),
+    FL(rh_switch, fed),          FI(rh_switch, state),        FI(rh_switch, counted),
+    FL(rh_switch, since_step),   FD(rh_switch, since_strain), FD(rh_switch, since_time),
+    FL(rh_switch, last_step),    FD(rh_switch, last_strain),  FD(rh_switch, last_time),
+    FL(rh_switch, first_step),   FD(rh_switch, first_strain), FD(rh_switch, first_time),
+    FL(rh_switch, switches),     FL(rh_switch, to_solid),     FL(rh_switch, to_fluid),
+    FD(rh_switch, left_strain),  FD(rh_switch, left_time),    DWELL("fluid", RH_SW_FLUID),
+    DWELL("solid", RH_SW_SOLID),
+};
+#undef DWELL
+#undef FW
 #undef FD
 #undef FL
 #undef FI
@@ -567,6 +589,25 @@ static void validate(ck *c, const rh_sim *s)
         BAD("programme/osc invalid");
 }
 
+/* A detector that set-switch could have made, whatever the file says: rh_switch_feed
+ * indexes dwell[] with the state and divides by smooth. */
+static void validate_switch(ck *c, const rh_ckpt_meta *md)
+{
+    if (c->rc < 0 || !md->have_switch) return;
+    const rh_switch *w = &md->sw;
+    if ((w->on != 0 && w->on != 1) || (w->counted != 0 && w->counted != 1))
+        BAD("meta/switch/on=%d counted=%d: not 0 or 1", w->on, w->counted);
+    if (w->var != RH_SW_SXY && w->var != RH_SW_RATE) BAD("meta/switch/var=%d invalid", w->var);
+    if (w->state != RH_SW_UNKNOWN && w->state != RH_SW_FLUID && w->state != RH_SW_SOLID)
+        BAD("meta/switch/state=%d invalid", w->state);
+    if (w->fed < 0 || w->switches < 0 || w->dwell[0].count < 0 || w->dwell[1].count < 0)
+        BAD("meta/switch counts negative");
+    if (w->on && !(isfinite(w->low) && isfinite(w->high) && w->low < w->high && w->smooth >= 1 &&
+                   w->smooth <= 1e9))
+        BAD("meta/switch thresholds (low=%g high=%g smooth=%g) invalid", w->low, w->high,
+            w->smooth);
+}
+
 /* ---- metadata and statistics ---- */
 
 static void ck_measure(ck *c, hid_t f, const rh_meas *m, void **blob, size_t *blen)
@@ -590,7 +631,20 @@ static void ck_measure(ck *c, hid_t f, const rh_meas *m, void **blob, size_t *bl
     ck_close_group(c, g);
 }
 
-static void ck_meta(ck *c, hid_t f, rh_ckpt_meta *meta)
+/* The daemon's switching detector (format >= 2), a subgroup of meta: like the daemon state
+ * words it belongs to the daemon, not to the sample.  Plain data (switch.h): every field by
+ * its name, so the detector continues exactly where it was. */
+static void ck_switch(ck *c, hid_t f, rh_ckpt_meta *meta)
+{
+    hid_t g = ck_group(c, f, "meta/switch");
+    int present = c->mode == CK_SAVE ? meta->have_switch != 0 : 0;
+    ck_scalar(c, g, "present", 'i', &present);
+    if (present) ck_fields(c, g, sw_fields, sizeof sw_fields / sizeof *sw_fields, &meta->sw);
+    if (c->mode == CK_LOAD) meta->have_switch = present != 0;
+    ck_close_group(c, g);
+}
+
+static void ck_meta(ck *c, hid_t f, rh_ckpt_meta *meta, int format)
 {
     hid_t g = ck_group(c, f, "meta");
     char *version = c->mode == CK_SAVE ? (char *)RHEOD_VERSION : NULL;
@@ -605,6 +659,8 @@ static void ck_meta(ck *c, hid_t f, rh_ckpt_meta *meta)
     ck_scalar(c, g, "created", 'l', &meta->created);
     ck_string(c, g, "command_log", &meta->log, 1, (size_t)1 << 30);
     ck_close_group(c, g);
+    /* format 1 has none: it loads with have_switch = 0 */
+    if (format >= 2) ck_switch(c, f, meta);
 }
 
 /* ---- files ---- */
@@ -656,8 +712,8 @@ void rh_ckpt_meta_free(rh_ckpt_meta *meta)
     meta->log = NULL;
 }
 
-int rh_checkpoint_save(const rh_sim *s, const rh_meas *m, const char *path,
-                       const rh_ckpt_meta *meta, char *why, size_t whylen)
+static int save_format(const rh_sim *s, const rh_meas *m, const char *path,
+                       const rh_ckpt_meta *meta, int version, char *why, size_t whylen)
 {
     rh_h5__quiet();
     ck c = {CK_SAVE, 0, 0xcbf29ce484222325ULL, path, "/", why, whylen};
@@ -675,6 +731,8 @@ int rh_checkpoint_save(const rh_sim *s, const rh_meas *m, const char *path,
     if (meta) {
         snprintf(md.state, sizeof md.state, "%s", meta->state);
         md.log = meta->log;
+        md.have_switch = meta->have_switch;
+        md.sw = meta->sw;
     }
     if (!md.log) md.log = (char *)"";
     md.created = (long)time(NULL);
@@ -687,7 +745,6 @@ int rh_checkpoint_save(const rh_sim *s, const rh_meas *m, const char *path,
         fail(&c, RH_EIO, "cannot create '%.200s' (%s)", tmp, strerror(err));
         return c.rc;
     }
-    int version = RH_CKPT_VERSION;
     if (rh_h5__attr_str(f, "format", RH_CKPT_FORMAT) < 0) fail(&c, RH_EIO, "root attributes");
     ck_scalar(&c, f, "format_version", 'i', &version);
     c.h = 0xcbf29ce484222325ULL; /* the header is checked on its own, not hashed */
@@ -699,7 +756,7 @@ int rh_checkpoint_save(const rh_sim *s, const rh_meas *m, const char *path,
     size_t blen = 0;
     ck_measure(&c, f, m, &blob, &blen);
     free(blob);
-    ck_meta(&c, f, &md);
+    ck_meta(&c, f, &md, version);
 
     uint64_t sum = c.h;
     if (c.rc == 0) {
@@ -730,6 +787,24 @@ int rh_checkpoint_save(const rh_sim *s, const rh_meas *m, const char *path,
         return c.rc;
     }
     return 0;
+}
+
+int rh_checkpoint_save(const rh_sim *s, const rh_meas *m, const char *path,
+                       const rh_ckpt_meta *meta, char *why, size_t whylen)
+{
+    return save_format(s, m, path, meta, RH_CKPT_VERSION, why, whylen);
+}
+
+int rh_checkpoint__save_format(const rh_sim *s, const rh_meas *m, const char *path,
+                               const rh_ckpt_meta *meta, int format_version, char *why,
+                               size_t whylen)
+{
+    if (format_version < 1 || format_version > RH_CKPT_VERSION) {
+        snprintf(why, whylen, "format_version %d: this build writes 1 to %d", format_version,
+                 RH_CKPT_VERSION);
+        return RH_ERANGE;
+    }
+    return save_format(s, m, path, meta, format_version, why, whylen);
 }
 
 int rh_checkpoint_load(rh_sim **out, rh_meas *m, const char *path, rh_ckpt_meta *meta_out,
@@ -799,7 +874,7 @@ int rh_checkpoint_load(rh_sim **out, rh_meas *m, const char *path, rh_ckpt_meta 
     ck_measure(&c, f, NULL, &blob, &blen);
     rh_ckpt_meta md;
     memset(&md, 0, sizeof md);
-    ck_meta(&c, f, &md);
+    ck_meta(&c, f, &md, version);
     uint64_t want = c.h, stored = 0;
     if (c.rc == 0) {
         hid_t a = H5Aopen(f, "checksum", H5P_DEFAULT);
@@ -812,6 +887,7 @@ int rh_checkpoint_load(rh_sim **out, rh_meas *m, const char *path, rh_ckpt_meta 
     }
     if (H5Fclose(f) < 0) fail(&c, RH_EIO, "closing failed");
     if (s) validate(&c, s); /* after the checksum: damage is reported as such */
+    validate_switch(&c, &md);
     if (c.rc == 0 && m) {
         int rc = blob ? rh_meas_blob_load(m, blob, blen) : 0;
         if (rc < 0)

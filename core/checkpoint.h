@@ -5,7 +5,8 @@
  * A checkpoint is written to "PATH.tmp.<pid>", fsync'ed and renamed over PATH: it is either
  * complete or absent.  A checkpoint is read back on the machine kind that wrote it (same
  * byte order and type sizes); a foreign, damaged (truncated, bytes changed: a 64-bit
- * FNV-1a checksum covers all of the content) or newer-format file is refused. */
+ * FNV-1a checksum covers all of the content) or newer-format file is refused; files of an
+ * older format load (format 1 has no switch detector: have_switch = 0). */
 #ifndef RH_CHECKPOINT_H
 #define RH_CHECKPOINT_H
 
@@ -13,9 +14,13 @@
 
 #include "measure.h"
 #include "sim.h"
+#include "switch.h"
 
+/* Version 2 added /meta/switch.  The version changed because a format-1 reader does not
+ * know the group: its checksum would not match and it would call a good file corrupted,
+ * where now it says "written by a newer rheod". */
 #define RH_CKPT_FORMAT  "rheod_checkpoint"
-#define RH_CKPT_VERSION 1
+#define RH_CKPT_VERSION 2
 
 /* What the daemon keeps beside the sample. */
 typedef struct rh_ckpt_meta {
@@ -24,6 +29,8 @@ typedef struct rh_ckpt_meta {
     char *log;        /* the session's command log, NUL-terminated text of any length;
                        * save: may be NULL; load: malloc'd, release with rh_ckpt_meta_free */
     long created;     /* load: seconds since the epoch of the save (save writes the time) */
+    int have_switch;  /* sw is stored (save) / was stored (load: 0 for a file without one) */
+    rh_switch sw;     /* the daemon's switching detector, as it is (off included) */
 } rh_ckpt_meta;
 
 /* Frees meta->log (and sets it NULL). */
@@ -43,5 +50,12 @@ int rh_checkpoint_save(const rh_sim *s, const rh_meas *m, const char *path,
  * foreign, newer format, inconsistent; why says which), RH_ENOMEM. */
 int rh_checkpoint_load(rh_sim **s, rh_meas *m, const char *path, rh_ckpt_meta *meta_out, char *why,
                        size_t whylen);
+
+/* For tests: save in an older format_version (1 .. RH_CKPT_VERSION; 1 leaves out the
+ * switch detector whatever meta says), exactly as an older rheod wrote it.  RH_ERANGE for
+ * another version, otherwise as rh_checkpoint_save. */
+int rh_checkpoint__save_format(const rh_sim *s, const rh_meas *m, const char *path,
+                               const rh_ckpt_meta *meta, int format_version, char *why,
+                               size_t whylen);
 
 #endif

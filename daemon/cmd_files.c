@@ -3,7 +3,8 @@
  *
  *   record start FILE [every=K] [what=stress,energy,positions,velocities,contacts|all]
  *   record stop
- *   save FILE            checkpoint of the sample, its statistics and the session's log
+ *   save FILE            checkpoint of the sample, its statistics, the switching detector
+ *                        and the session's log
  *   load FILE            a new sample from a checkpoint; on failure the running one stays
  *   export-lammps FILE   the configuration as a LAMMPS data file
  *   import-lammps FILE   a configuration from a LAMMPS data file (same N)
@@ -273,6 +274,8 @@ int rhd_cmd_save(rhd_call *c)
     memset(&meta, 0, sizeof meta);
     state_words(e, meta.state, sizeof meta.state);
     meta.log = files.log;
+    meta.have_switch = 1; /* as it is, off included: load brings back exactly this */
+    meta.sw = e->sw;
     if ((rc = rh_checkpoint_save(e->sim, e->meas, path, &meta, c->why, sizeof c->why)) < 0)
         return unpath(c, rc, path, name);
     rhd_log("saved checkpoint %s at step %ld", name, rhd_engine_step(e));
@@ -311,6 +314,12 @@ int rhd_cmd_load(rhd_call *c)
     e->unstable = 0;
     e->trouble[0] = '\0';
     e->fresh = word_flag(meta.state, "fresh=");
+    /* the detector as saved; a checkpoint without one (format 1) turns it off: thresholds
+     * and dwells of the sample that was running here say nothing about the loaded one */
+    if (meta.have_switch)
+        e->sw = meta.sw;
+    else
+        memset(&e->sw, 0, sizeof e->sw);
     rh_stress_report sr;
     rh_meas_stress(e->meas, e->sim, &sr);
     e->stats_strain0 = sr.strain_start;

@@ -67,7 +67,7 @@ static const rhd_cmd table[] = {
     {"reset-stats", 0, 0, NULL, RHD_CMD_SAMPLE, rhd_cmd_reset_stats, "",
      "forget the statistics collected so far"},
     {"subscribe", 1, 1, k_sub, 0, rhd_cmd_subscribe, "STREAM every=K|dstrain=X",
-     "stream data records (stress, energy) to this connection"},
+     "stream data records (stress, energy, control) to this connection"},
     {"unsubscribe", 0, 1, NULL, 0, rhd_cmd_unsubscribe, "[STREAM]",
      "end one stream, or all of this connection's"},
     /* files (in the data directory) */
@@ -75,7 +75,7 @@ static const rhd_cmd table[] = {
      "start FILE [every=K] [what=stress,energy,positions,velocities,contacts|all] | stop",
      "record the run to an H5MD file, or stop recording"},
     {"save", 1, 1, NULL, RHD_CMD_SAMPLE, rhd_cmd_save, "FILE",
-     "write a checkpoint of the sample, its programme and statistics"},
+     "write a checkpoint of the sample, its programme, statistics and switch detector"},
     {"load", 1, 1, NULL, 0, rhd_cmd_load, "FILE",
      "replace the sample by a checkpoint's (the running one stays if that fails)"},
     {"export-lammps", 1, 1, NULL, RHD_CMD_SAMPLE, rhd_cmd_export_lammps, "FILE",

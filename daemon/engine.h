@@ -27,7 +27,7 @@
 /* A batch of records goes to the loop thread when this much time has passed since the last
  * one went (nanoseconds), when it holds this many bytes, before anything else for the same
  * peer, and before the simulation thread sleeps. */
-#define RHD_BATCH_NS (1000 * 1000)
+#define RHD_BATCH_NS (10 * 1000 * 1000)
 #define RHD_BATCH_BYTES (32 * 1024)
 
 enum rhd_state { RHD_EMPTY = 0, RHD_READY, RHD_RUNNING, RHD_PAUSED, RHD_UNSTABLE };

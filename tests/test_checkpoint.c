@@ -1,7 +1,9 @@
 /* Checkpoints: a run of 2K steps equals K steps, save, load into a fresh sample, K steps,
  * bit for bit (positions, velocities, springs, stress, statistics), for both veval modes,
- * with a shear-rate ramp in progress and neighbour-list rebuilds in both halves.  Then
- * every kind of bad file is refused with RH_EIO and leaves the caller's objects alone. */
+ * with a shear-rate ramp in progress and neighbour-list rebuilds in both halves.  The
+ * daemon's switching detector comes back bit for bit and continues identically; a file
+ * without one (also format 1) loads without.  Then every kind of bad file is refused with
+ * RH_EIO and leaves the caller's objects alone. */
 #include <hdf5.h>
 
 #include <dirent.h>
@@ -248,6 +250,110 @@ static void restart_case(int veval, const char *label)
     free(log);
 }
 
+/* ---- the switching detector ---- */
+
+/* A signal that crosses both thresholds every 40 samples or so, with noise that recrosses
+ * one now and then (the state must not follow it). */
+static long feed_signal(rh_switch *w, long from, long count)
+{
+    long switches = 0;
+    for (long i = from; i < from + count; i++) {
+        unsigned long r = (unsigned long)i * 2654435761UL % 1000;
+        double v = sin(2 * M_PI * (double)i / 83.0) + 0.3 * ((double)r / 1000.0 - 0.5);
+        switches +=
+            rh_switch_feed(w, 1000 + i, 1e-3 * (double)(1000 + i), 0.01 * (double)(1000 + i), v);
+    }
+    return switches;
+}
+
+static void switch_case(void)
+{
+    char path[600], why[512];
+    pathof(path, sizeof path, "switch.h5");
+    rh_sim *s = make(RH_VEVAL_PREDICT);
+    rh_ckpt_meta meta = {0};
+    snprintf(meta.state, sizeof meta.state, "state=ready");
+    /* on the rate: var = 1 and solid below, so that no field of the fed detector is 0 */
+    CHECK(rh_switch_init(&meta.sw, RH_SW_RATE, -0.5, 0.5, 3) == 0, "switch detector armed");
+    long n1 = feed_signal(&meta.sw, 0, 400);
+    meta.have_switch = 1;
+    /* no padding: 33 eight-byte words (checkpoint.c asserts the size), so memcmp compares
+     * every field, and a field the file left out would load as 0 */
+    uint64_t words[sizeof(rh_switch) / 8];
+    memcpy(words, &meta.sw, sizeof words);
+    int zero = -1;
+    for (size_t i = 0; i < sizeof words / sizeof *words; i++)
+        if (words[i] == 0 && zero < 0) zero = (int)i;
+    CHECK(n1 >= 6 && meta.sw.dwell[0].count > 0 && meta.sw.dwell[1].count > 0 && zero < 0,
+          "400 samples: %ld switches, dwells %ld fluid / %ld solid, no zero word (first: %d)", n1,
+          meta.sw.dwell[0].count, meta.sw.dwell[1].count, zero);
+    int rc = rh_checkpoint_save(s, NULL, path, &meta, why, sizeof why);
+    CHECK(rc == 0, "save with the switch detector: %s", rc ? why : "ok");
+    rh_sim *c = NULL;
+    rh_ckpt_meta got = {0};
+    rc = rh_checkpoint_load(&c, NULL, path, &got, why, sizeof why);
+    CHECK(rc == 0 && got.have_switch == 1 && memcmp(&got.sw, &meta.sw, sizeof got.sw) == 0,
+          "the detector loads bit for bit (have_switch=%d, %ld switches, state %s): %s",
+          got.have_switch, got.sw.switches, rh_switch_state_name(got.sw.state), rc ? why : "ok");
+    long na = feed_signal(&meta.sw, 400, 300), nb = feed_signal(&got.sw, 400, 300);
+    CHECK(na > 0 && na == nb && memcmp(&got.sw, &meta.sw, sizeof got.sw) == 0,
+          "fed 300 more samples, both detectors switch alike (%ld) and stay bitwise equal", na);
+    rh_ckpt_meta_free(&got);
+    rh_sim_free(c);
+    c = NULL;
+
+    /* a damaged detector, with a valid checksum, is refused: feed indexes with the state */
+    rh_ckpt_meta forged = meta;
+    forged.sw.state = 2;
+    rh_checkpoint_save(s, NULL, path, &forged, why, sizeof why);
+    rc = rh_checkpoint_load(&c, NULL, path, NULL, why, sizeof why);
+    CHECK(rc == RH_EIO && !c && strstr(why, "meta/switch/state=2"),
+          "refused a forged detector state: %s", why);
+    forged = meta;
+    forged.sw.smooth = 0;
+    rh_checkpoint_save(s, NULL, path, &forged, why, sizeof why);
+    rc = rh_checkpoint_load(&c, NULL, path, NULL, why, sizeof why);
+    CHECK(rc == RH_EIO && !c, "refused forged detector thresholds: %s", why);
+
+    /* without one: saved so, and format 1, which never had one */
+    meta.have_switch = 0;
+    rc = rh_checkpoint_save(s, NULL, path, &meta, why, sizeof why);
+    memset(&got, 0, sizeof got);
+    got.have_switch = 1;
+    int rc2 = rh_checkpoint_load(&c, NULL, path, &got, why, sizeof why);
+    rh_switch none;
+    memset(&none, 0, sizeof none);
+    CHECK(rc == 0 && rc2 == 0 && got.have_switch == 0 && memcmp(&got.sw, &none, sizeof none) == 0,
+          "a checkpoint saved without the detector loads with have_switch=0: %s", rc2 ? why : "ok");
+    rh_ckpt_meta_free(&got);
+    rh_sim_free(c);
+    c = NULL;
+    meta.have_switch = 1;
+    rc = rh_checkpoint__save_format(s, NULL, path, &meta, 1, why, sizeof why);
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    int fv = 0;
+    hid_t a = f >= 0 ? H5Aopen(f, "format_version", H5P_DEFAULT) : -1;
+    if (a >= 0) {
+        H5Aread(a, H5T_NATIVE_INT, &fv);
+        H5Aclose(a);
+    }
+    int has = f >= 0 ? H5Lexists(f, "meta/switch", H5P_DEFAULT) : -1;
+    if (f >= 0) H5Fclose(f);
+    CHECK(rc == 0 && fv == 1 && has == 0, "a format-1 file: format_version=%d, meta/switch %s", fv,
+          has == 0 ? "absent" : "present");
+    memset(&got, 0, sizeof got);
+    got.have_switch = 1;
+    rc = rh_checkpoint_load(&c, NULL, path, &got, why, sizeof why);
+    const char *d = rc ? why : c ? diff_state(s, c) : "nothing";
+    CHECK(rc == 0 && got.have_switch == 0 && !d && strcmp(got.state, meta.state) == 0,
+          "a format-1 file loads, the same sample, have_switch=0: %s", d ? d : "ok");
+    rh_ckpt_meta_free(&got);
+    rh_sim_free(c);
+    rc = rh_checkpoint__save_format(s, NULL, path, &meta, RH_CKPT_VERSION + 1, why, sizeof why);
+    CHECK(rc == RH_ERANGE, "no file of a format this build does not know is written: %s", why);
+    rh_sim_free(s);
+}
+
 /* ---- bad files ---- */
 
 static unsigned char *slurp(const char *path, size_t *len)
@@ -455,8 +561,8 @@ static void bad_files(void)
     spit(bad, img, len);
     f = H5Fopen(bad, H5F_ACC_RDWR, H5P_DEFAULT);
     a = H5Aopen(f, "format_version", H5P_DEFAULT);
-    int two = 2;
-    H5Awrite(a, H5T_NATIVE_INT, &two);
+    int newer = RH_CKPT_VERSION + 1;
+    H5Awrite(a, H5T_NATIVE_INT, &newer);
     H5Aclose(a);
     H5Fclose(f);
     refused("a newer format version", bad);
@@ -581,6 +687,7 @@ int main(void)
         }
         rh_sim_free(probe);
     }
+    switch_case();
     bad_files();
     char cmd[700];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);

@@ -195,6 +195,26 @@ dl_check "get-switches counts the events ($(kv switches))" test "$(kv switches)"
 dl_check "to_solid + to_fluid = switches" test $(($(kv to_solid) + $(kv to_fluid))) = "$(kv switches)"
 dl_check "dwell times finite" \
     test "$(finite "$(kv dwell_time_solid)" && echo s)$(finite "$(kv dwell_time_fluid)" && echo f)" = sf
+# the detector is part of a checkpoint: load brings back what get-switches said at the
+# save, step included, and the loaded detector goes on as the saved one did
+sw_saved=$DL_REPLY
+dl_cmd a "save switch.h5"
+dl_check "save with the detector on" dl_prefix "$DL_REPLY" "ok file=switch.h5 "
+dl_cmd a "run time=100"
+dl_cmd a "wait" 60
+dl_cmd a "get-switches"
+sw_after=$DL_REPLY
+dl_check "(the run after the save changed the switch statistics)" test "$sw_after" != "$sw_saved"
+dl_cmd a "load switch.h5"
+dl_check "load switch.h5" dl_prefix "$DL_REPLY" "ok file=switch.h5 "
+dl_cmd a "get-switches"
+dl_check "get-switches after load: the reply at the save" test "$DL_REPLY" = "$sw_saved"
+[ "$DL_REPLY" = "$sw_saved" ] || dl_note "saved: $sw_saved; loaded: $DL_REPLY"
+dl_cmd a "run time=100"
+dl_cmd a "wait" 60
+dl_cmd a "get-switches"
+dl_check "the same run after the load: the same get-switches" test "$DL_REPLY" = "$sw_after"
+[ "$DL_REPLY" = "$sw_after" ] || dl_note "first: $sw_after; after load: $DL_REPLY"
 dl_cmd a "reset-stats"
 dl_cmd a "get-switches"
 dl_check "reset-stats resets the switch counts, keeps the thresholds" \
