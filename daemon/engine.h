@@ -41,7 +41,7 @@ typedef struct rhd_sub {
 
 /* A peer's data records not yet handed to the loop thread.  Handing one over costs a lock,
  * a wake-up and cache lines crossing cores (microseconds, against a step of tens of
- * microseconds), so the records of about a millisecond go as one blob; anything else for
+ * microseconds), so the records of up to 10 ms go as one blob; anything else for
  * the peer (a reply, an event) sends the batch first, so the order is kept. */
 typedef struct rhd_batch {
     char *buf;

@@ -1,7 +1,7 @@
 # Data records at every step on three streams through one connection that keeps up: none
 # lost, each stream at its steps, in step order, and every reply placed exactly after the
 # records of the steps made before its command ran.  The simulation thread hands records
-# over in batches of about a millisecond (daemon/engine.h), so this is what a batch must
+# over in batches (up to 10 ms of records) (daemon/engine.h), so this is what a batch must
 # never break: a reply or an event sends the batch before it.
 source "$(dirname "$0")/daemon_lib.sh"
 dl_init test_daemon_stream "$1"
