@@ -205,6 +205,7 @@ int rhd_cmd_status(rhd_call *c)
         waiters += p->waiting;
     proto_kv_long(o, "waiters", waiters);
     proto_kv_long(o, "threads", e->threads);
+    rhd_files_status(e, o); /* record= record_samples= */
     rhd_stress_status(e, o); /* target motor sxy_f, under stress control only */
     /* how long this command waited for the simulation thread (held behind a wait: longer) */
     proto_kv_long(o, "queued_us", (long)((uv_hrtime() - e->msg_posted) / 1000));

@@ -18,8 +18,12 @@ dl_cmd a "wait"
 dl_check "run + wait" dl_prefix "$DL_REPLY" "ok finished=1"
 dl_cmd a "status"
 dl_note "$DL_REPLY"
+dl_check "status while recording: record=run1.h5 record_samples=50" \
+    dl_has "$DL_REPLY" " record=run1.h5 record_samples=50 "
 dl_cmd a "record stop"
 dl_check "record stop: 50 samples" dl_prefix "$DL_REPLY" "ok file=run1.h5 samples=50"
+dl_cmd a "status"
+dl_check "status after record stop: record=none" dl_has "$DL_REPLY" " record=none record_samples=0 "
 dl_check "recording opens, 50 steps" test "$(h5dump -d /observables/strain/step -H "$DL_TMP/data/run1.h5" | grep -c '( 50 )')" -ge 1
 h5dump -d /rheod/command_log "$DL_TMP/data/run1.h5" > "$DL_TMP/log.txt"
 dl_check "command log in the recording" test -s "$DL_TMP/log.txt"

@@ -21,7 +21,7 @@ finite() { awk -v a="$1" 'BEGIN { exit !(a == a + 0 && a != "nan" && a != "inf" 
 
 dl_cmd a "status"
 dl_check "status on a new daemon: state=empty" dl_prefix "$DL_REPLY" "ok state=empty "
-dl_check "status keys" keys_are "state n phi L time strain gdot prog until amount done clients subscribers waiters threads queued_us step"
+dl_check "status keys" keys_are "state n phi L time strain gdot prog until amount done clients subscribers waiters threads record record_samples queued_us step"
 dl_check "status: one client, no subscribers" test "$(kv clients)/$(kv subscribers)" = "1/0"
 
 dl_cmd a "set-n 300"
