@@ -3,7 +3,8 @@
 # when GNU parallel is installed, the parallel one; results.tsv; a rerun that skips the
 # finished points; a point whose rheod is killed in the middle of its measurement, which
 # continues from its checkpoint and ends with exactly the numbers of an uninterrupted run;
-# malformed and changed campaigns; the figures when gnuplot is there.
+# malformed and changed campaigns; the figures when gnuplot is there; compare.sh on the
+# campaign and a copy of its results with sigma scaled and N changed.
 #
 # usage: test_campaign.sh BINDIR      (ctest passes the build's bin/ directory)
 # One line per check ("ok   ..." or "FAIL ..."), then "test_campaign: N passed, M failed";
@@ -159,4 +160,36 @@ if command -v gnuplot > /dev/null 2>&1; then
 else
     echo "skip gnuplot is not installed: no figures"
 fi
+
+# ---- compare.sh: the campaign against a copy of its results.tsv with sigma scaled by 1.25
+# and N = 400, as a finite-size campaign would be
+FACTOR=1.25
+mkdir -p "$tmp/big"
+awk -F'\t' -v OFS='\t' -v f=$FACTOR 'NR == 1 { for (i = 1; i <= NF; i++) h[$i] = i; print; next }
+    { $h["sigma"] = sprintf("%.17g", $h["sigma"] * f); $h["n"] = 400; sub(/_n100_/, "_n400_", $h["id"]); print }' \
+    "$R" > "$tmp/big/results.tsv"
+# rel_ok FILE COLUMN VALUE ROWS: the table has ROWS rows, each with VALUE (to 1e-9) in COLUMN
+rel_ok() {
+    awk -F'\t' -v c="$2" -v v="$3" -v rows="$4" '
+        NR == 1 { for (i = 1; i <= NF; i++) if ($i == c) k = i; if (!k) exit 1; next }
+        { d = $k - v; if ($k !~ /^[-+]?[0-9]/ || d > 1e-9 || d < -1e-9) bad = 1; n++ }
+        END { exit !(k && !bad && n == rows) }' "$1"
+}
+timeout 60 "$CAMP/compare.sh" "$tmp/local" "$tmp/big" --figdir "$tmp/figs" --name fs > "$tmp/log" 2>&1
+st=$?
+check "compare.sh: runs (exit $st) and matches both points" bash -c "[ $st = 0 ] && grep -q '^2 points at the same phi and rate' '$tmp/log'"
+check "compare.sh: sigma_rel = $FACTOR - 1 in every row, p_rel = 0, N_B = 400" bash -c "$(declare -f rel_ok)
+    rel_ok '$tmp/big/compare-fs.tsv' sigma_rel $(awk -v f=$FACTOR 'BEGIN { print f - 1 }') 2 &&
+    rel_ok '$tmp/big/compare-fs.tsv' p_rel 0 2 && rel_ok '$tmp/big/compare-fs.tsv' N_B 400 2"
+if command -v gnuplot > /dev/null 2>&1; then
+    check "compare.sh: draws fs.png (a PNG)" \
+        test "$(head -c 8 "$tmp/figs/fs.png" 2> /dev/null | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a
+else
+    echo "skip gnuplot is not installed: no comparison figure"
+fi
+mkdir -p "$tmp/uncollected"
+timeout 60 "$CAMP/compare.sh" "$tmp/local" "$tmp/uncollected" > "$tmp/log" 2>&1
+st=$?
+check "compare.sh: a directory without results.tsv is refused, pointing to collect.sh" \
+    bash -c "[ $st != 0 ] && grep -q 'results.tsv is missing: run .*collect.sh' '$tmp/log'"
 finish
