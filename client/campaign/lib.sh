@@ -121,6 +121,7 @@ expand_campaign() {
                 spec = spec " " PK[i] "=" L[PK[i]]
                 id = id "_" PK[i] L[PK[i]]
             }
+            gsub(/\+/, "p", id) # 1e+2 must not read as 1e-2
             gsub(/[^A-Za-z0-9._-]/, "-", id)
             if (id in seen) fail("point " id " is also on line " seen[id])
             seen[id] = NR
