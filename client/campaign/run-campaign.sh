@@ -92,9 +92,12 @@ while IFS=$'\t' read -r id spec; do
     c=$(point_cost "$spec")
     total=$(awk -v a="$total" -v b="$c" 'BEGIN { printf "%.6g", a + b }')
 done < "$POINTS_TMP"
+# Estimates use 4.5e7 particle-steps per CPU-second: what one rheod job of the paper and
+# finite-size campaigns measured at N = 1000 and 4900 (4.3-5.2e7; about 3e7 on the short
+# points at 1e-2, where the preparation weighs), docs/reproduction.md.
 if [ $DRY = 1 ]; then
     awk -F'\t' '{ print $1 "\t" $2 }' "$POINTS_TMP"
-    awk -v t="$total" -v m="$M" 'BEGIN { printf "%d points, %.3g particle-steps: %.2g core-hours at 1.5e7 particle-steps/s\n", m, t, t / 1.5e7 / 3600 }'
+    awk -v t="$total" -v m="$M" 'BEGIN { printf "%d points, %.3g particle-steps: %.2g core-hours at 4.5e7 particle-steps/s\n", m, t, t / 4.5e7 / 3600 }'
     exit 0
 fi
 
@@ -169,7 +172,7 @@ fi
 torun=$(grep -c . "$JOBFILE" || true)
 ndone=$((M - torun))
 say "$NAME: $M points, $ndone done, $torun to run ($(awk -v t="$left" -v j="${JOBS:-$(nproc)}" -v e="$ENGINE" \
-    'BEGIN { if (e == "local") j = 1; printf "%.3g particle-steps, about %.2g core-hours at 1.5e7/s, %d at a time", t, t / 1.5e7 / 3600, j }')) -> $OUT"
+    'BEGIN { if (e == "local") j = 1; printf "%.3g particle-steps, about %.2g core-hours at 4.5e7/s, %d at a time", t, t / 4.5e7 / 3600, j }')) -> $OUT"
 
 # ---- run them
 START_ISO=$(date '+%FT%T')
