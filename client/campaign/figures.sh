@@ -238,7 +238,7 @@ if [ ${#HFILES[@]} -gt 0 ]; then
         term 1300 560
         echo "set output '$FIGDIR/$PREFIX-fig3-distribution.png'"
         echo "$STYLE"
-        echo "set multiplot title \"Fig. 3  distribution of the shear stress at {/Symbol g}dot = $HIST_RATE  ($PREFIX campaign, N = $NLIST)\""
+        echo "set multiplot title \"Fig. 3  distribution of the shear stress at {/Symbol g}dot = $(awk -v r="$HIST_RATE" 'BEGIN { printf "%.3g", r }')  ($PREFIX campaign, N = $NLIST)\""
         echo "set origin 0,0; set size 0.6,0.94"
         echo "$LOGX"
         echo "set key top left title '{/Symbol f}' font ',10'"
