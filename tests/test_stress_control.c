@@ -47,6 +47,7 @@
 #include "error.h"
 #include "measure.h"
 #include "state.h"
+#include "test_sample.h"
 #include "testutil.h"
 
 static char why[256];
@@ -269,19 +270,7 @@ static void synthetic(gsl_rng *rng)
 
 static rh_sim *make(double phi, double zeta, long seed)
 {
-    rh_params p;
-    rh_params_default(&p);
-    p.n = 400;
-    p.phi = phi;
-    p.zeta = zeta;
-    p.seed = seed;
-    rh_sim *s = NULL;
-    if (rh_sim_new(&s, &p, why, sizeof why) < 0 || rh_sim_prepare(s, why, sizeof why) < 0) {
-        printf("  make: %s\n", why);
-        rh_sim_free(s);
-        return NULL;
-    }
-    return s;
+    return ts_make(400, phi, zeta, seed);
 }
 
 static int start_stress(rh_sim *s, int kind, double target, double from, double to, double time,
