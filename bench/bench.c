@@ -5,7 +5,7 @@
  *       that LAMMPS and rheod start from the same state (bench/run.sh).
  *
  *   rheod-bench speed [data=FILE] [gdot=1e-4] [steps=20000] [warm=2000] [threads=1]
- *                     [segments=10] [tile=K] [param=value ...]
+ *                     [segments=10] [tile=K] [profile=0|1] [param=value ...]
  *       the sample from FILE (else prepared from the seed; tile=K prepares N/K^2 disks and
  *       repeats that periodic box K x K times, for very large N), warm-up steps, then
  *       `steps` timed steps in `segments` equal parts.  One line of key=value:
@@ -17,6 +17,10 @@
  *         rebuilds   neighbour-list builds during the timed steps
  *         bytes      rh_sim_bytes() per particle; rss: peak resident set per particle
  *         sxy p      means over the timed steps (a sanity check against LAMMPS)
+ *       profile=1 adds a line per thread, "# phases thread=T drift=... (us per step)": the
+ *       wall microseconds per step in each phase of the step (rh_sim_profile in sim.h), and
+ *       for thread 0 what lies outside its phases (hand-over, observables) and outside the
+ *       steps (this program's loop).
  *
  *   rheod-bench dt [data=FILE] [gdot=1e-4] dts=0.005,0.01,... [warm_strain=W] [strain=S]
  *                  [threads=1] [param=value ...]
@@ -40,7 +44,8 @@
  *       what the threads of a step pay to meet on this machine: the time of one
  *       rh_team_barrier (all threads spinning, nothing else to do) and of one rh_team_run
  *       of an empty job (the hand-over to the team and back), each the best of 5 rounds of
- *       `steps`.  A step on the team meets four times (docs/performance.md).
+ *       `steps`.  A step on the team meets three times (four with a rebuild or a wrap:
+ *       docs/performance.md).
  *
  * Every other key=value goes to rh_sim_set_param (n, phi, mu, skin, dt, ...).  Exit status
  * 0, 1 on a usage error, 2 when the core refused or failed. */
@@ -83,7 +88,7 @@ static void usage(void)
 typedef struct {
     const char *data, *out, *dts, *skins;
     double gdot, warm_strain, strain, lo, hi, tol;
-    long steps, warm, threads, segments, tile, autoskin;
+    long steps, warm, threads, segments, tile, autoskin, profile;
 } opts_t;
 
 static int parse_opts(int argc, char **argv, opts_t *o, rh_params *p)
@@ -117,7 +122,7 @@ static int parse_opts(int argc, char **argv, opts_t *o, rh_params *p)
         else if (strcmp(key, "skins") == 0) o->skins = val;
         DBL("gdot", gdot) DBL("strain", strain) DBL("lo", lo) DBL("hi", hi) DBL("tol", tol)
         DBL("warm_strain", warm_strain) LNG("warm", warm) LNG("steps", steps) LNG("threads", threads) LNG("segments", segments) LNG("tile", tile)
-        LNG("autoskin", autoskin)
+        LNG("autoskin", autoskin) LNG("profile", profile)
         else if (rh_params_set(p, key, val, why, sizeof why) < 0)
         {
             fprintf(stderr, "rheod-bench: %s\n", why);
@@ -226,6 +231,30 @@ static int run_steps(rh_sim *s, long k)
     return 0;
 }
 
+/* profile=1: microseconds per step in each phase, a line per thread (rh_sim_profile). */
+static void print_profile(const rh_sim *s, double wall)
+{
+    static const char *name[RH_NPHASE] = {"drift",      "wait_drift", "between", "force",
+                                         "wait_force", "kick",       "step"};
+    rh_profile pf;
+    rh_sim_profile_get(s, &pf);
+    if (pf.steps <= 0) return;
+    const double us = 1e6 / (double)pf.steps;
+    for (int t = 0; t < pf.threads && t < RH_PROF_THREADS; t++) {
+        printf("# phases thread=%d", t);
+        for (int k = 0; k < RH_NPHASE; k++)
+            if (k != RH_PH_STEP || t == 0) printf(" %s=%.2f", name[k], us * pf.t[t][k]);
+        if (t == 0) {
+            double in = 0;
+            for (int k = 0; k < RH_PH_STEP; k++) in += pf.t[0][k];
+            /* hand-over to the team and back, and the observables; then the caller's loop */
+            printf(" outside_phases=%.2f caller=%.2f", us * (pf.t[0][RH_PH_STEP] - in),
+                   us * (wall - pf.t[0][RH_PH_STEP]));
+        }
+        printf(" (us per step)\n");
+    }
+}
+
 static int cmd_speed(const opts_t *o, rh_params p)
 {
     rh_sim *s;
@@ -241,6 +270,7 @@ static int cmd_speed(const opts_t *o, rh_params p)
     const long nseg = o->steps / seg;
     double best = 0, worst = INFINITY, sxy = 0, pr = 0;
     const long b0 = rh_sim_rebuilds(s);
+    if (o->profile) rh_sim_profile(s, 1);
     const double w0 = now(CLOCK_MONOTONIC), c0 = now(CLOCK_PROCESS_CPUTIME_ID);
     for (long g = 0; g < nseg; g++) {
         const double t0 = now(CLOCK_MONOTONIC);
@@ -266,6 +296,7 @@ static int cmd_speed(const opts_t *o, rh_params p)
            rh_sim_params(s)->skin, done, wall, rate, best, worst, 1e9 / rate, cpu / wall,
            rh_sim_rebuilds(s) - b0, (double)rh_sim_bytes(s) / (double)n,
            (double)ru.ru_maxrss * 1024.0 / (double)n, sxy / done, pr / done);
+    if (o->profile) print_profile(s, wall);
     rh_sim_free(s);
     return 0;
 }

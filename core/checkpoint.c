@@ -529,6 +529,12 @@ static void ck_state(ck *c, hid_t f, rh_sim *s)
     ck_close_group(c, g);
 }
 
+static int cmp_key(const void *a, const void *b)
+{
+    const unsigned long long x = *(const unsigned long long *)a, y = *(const unsigned long long *)b;
+    return (x > y) - (x < y);
+}
+
 /* What the simulator indexes with must be in range, whatever the file says. */
 #define BAD(...)                                                                                   \
     do {                                                                                           \
@@ -571,9 +577,28 @@ static void validate(ck *c, const rh_sim *s)
         if (nl->start[i + 1] < nl->start[i]) BAD("nlist/start decreases at slot %ld", i);
     for (long i = 0; i < n; i++) {
         for (long k = nl->start[i]; k < nl->start[i + 1]; k++)
-            if (nl->nbr[k] <= i || nl->nbr[k] >= n)
+            if (nl->nbr[k] == i || nl->nbr[k] < 0 || nl->nbr[k] >= n)
                 BAD("nlist/nbr[%ld]=%d out of range", k, (int)nl->nbr[k]);
     }
+    /* each pair once, whichever of its two slots owns it (neighbor.c) */
+    unsigned long long *key = malloc((size_t)(nl->npairs ? nl->npairs : 1) * sizeof *key);
+    if (!key) {
+        fail(c, RH_ENOMEM, "no memory to check the pairs");
+        return;
+    }
+    for (long i = 0; i < n; i++)
+        for (long k = nl->start[i]; k < nl->start[i + 1]; k++) {
+            const unsigned long long a = (unsigned long long)i, b = (unsigned long long)nl->nbr[k];
+            key[k] = a < b ? a * (unsigned long long)n + b : b * (unsigned long long)n + a;
+        }
+    qsort(key, (size_t)nl->npairs, sizeof *key, cmp_key);
+    for (long k = 1; k < nl->npairs; k++)
+        if (key[k] == key[k - 1]) {
+            const long a = (long)(key[k] / (unsigned long long)n), b = (long)(key[k] % (unsigned long long)n);
+            free(key);
+            BAD("nlist lists the pair of slots %ld and %ld twice", a, b);
+        }
+    free(key);
     const rh_prog *g = &s->prog;
     if (g->kind < RH_PROG_IDLE || g->kind > RH_PROG_OSCILLATE || g->until < RH_UNTIL_STEPS ||
         g->until > RH_UNTIL_EVER)

@@ -35,12 +35,15 @@
  * all conventions; the paper's default is instantiated with its switches as constants so
  * the compiler drops the dead alternatives, any other combination runs the same code with
  * the switches read at run time.
- * Threads (state.h, rh_nlist): the pair list is cut into nl.nparts equal consecutive parts,
- * each accumulating into its own force buffers (only in the blocks of slots it touches),
- * which rh_contact_sum() adds up in part order, and the observables of the parts are summed
- * in part order: the result depends on the parts only, not on which thread ran which, is
- * the same bit for bit on every run and for 2 to 8 threads, and differs from one thread's
- * by round-off.  One thread writes into fx/fy/tq directly. */
+ * Threads (state.h, rh_nlist): the slots are cut into nl.nparts parts (rh_part_slot), part
+ * q of the pairs is the pairs its slots own; a part writes the forces on its own slots
+ * into fx/fy/tq directly (no other part writes there) and those on partners outside its
+ * slots (across its borders: the next part's first row, and across the sheared boundary)
+ * into its own buffer, only in the blocks of slots where they lie; rh_contact_sum() adds
+ * the other parts' buffers onto a part's slots in part order, and the observables of the
+ * parts are summed in part order: the result depends on the parts only, not on which
+ * thread ran which, is the same bit for bit on every run and for 2 to 8 threads, and
+ * differs from one thread's by round-off. */
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
@@ -95,7 +98,10 @@ typedef struct {
     const long *start;
     const int32_t *own, *nbr;
     double *hx, *hy;
-    double *fx, *fy, *tq; /* this thread's accumulators */
+    double *fx, *fy, *tq;    /* the forces on the slots lo..hi of this part: fx, fy, tq */
+    double *ffx, *ffy, *ftq; /* on the other slots (partners across the part's borders):
+                              * the part's own buffer (with one part: fx, fy, tq) */
+    long lo, hi;
     double L, half, off, shift;
     double kn, gn, kt, gt, mu, kt_inv, dth, mid;
 } kctx;
@@ -202,7 +208,7 @@ typedef struct {
 } cout_t;
 
 /* The frictionless contact law on the candidates. */
-static inline __attribute__((always_inline)) void normal_contacts(const kctx *c, conv_t cv,
+static inline __attribute__((always_inline)) void normal_contacts(const kctx *c, conv_t cv, int parts,
                                                                   const cand_t *restrict cand,
                                                                   int nb, acc_t *restrict a)
 {
@@ -232,7 +238,9 @@ static inline __attribute__((always_inline)) void normal_contacts(const kctx *c,
     for (int q = 0; q < nb; q++) {
         const long i = cand->i[q], j = cand->j[q];
         fx[i] += out.fx[q], fy[i] += out.fy[q];
-        fx[j] -= out.fx[q], fy[j] -= out.fy[q];
+        const int in = !parts || (unsigned long)(j - c->lo) < (unsigned long)(c->hi - c->lo);
+        double *bx = in ? fx : c->ffx, *by = in ? fy : c->ffy;
+        bx[j] -= out.fx[q], by[j] -= out.fy[q];
     }
     a->wxx += wxx, a->wyy += wyy, a->wxy += wxy, a->wyx += wyx, a->eel += eel;
     a->ddash += ddash, a->maxov = maxov;
@@ -246,7 +254,7 @@ static inline __attribute__((always_inline)) void normal_contacts(const kctx *c,
  * give; a spring normal to the tangent is forgotten, as there), and the spring, its
  * increment and the capped force are the scalars s, ds, f_t along t.  The stored spring is
  * the vector s t.  The torque -a (n x F_t)_z is +a f_t. */
-static inline __attribute__((always_inline)) void frictional_contacts(const kctx *c, conv_t cv,
+static inline __attribute__((always_inline)) void frictional_contacts(const kctx *c, conv_t cv, int parts,
                                                                       const cand_t *restrict cand,
                                                                       int nb, acc_t *restrict a)
 {
@@ -325,7 +333,9 @@ static inline __attribute__((always_inline)) void frictional_contacts(const kctx
         const long k = cand->k[q], i = cand->i[q], j = cand->j[q];
         hx[k] = out.sx[q], hy[k] = out.sy[q];
         fx[i] += out.fx[q], fy[i] += out.fy[q], tq[i] += out.ti[q];
-        fx[j] -= out.fx[q], fy[j] -= out.fy[q], tq[j] += out.tj[q];
+        const int in = !parts || (unsigned long)(j - c->lo) < (unsigned long)(c->hi - c->lo);
+        double *bx = in ? fx : c->ffx, *by = in ? fy : c->ffy, *bt = in ? tq : c->ftq;
+        bx[j] -= out.fx[q], by[j] -= out.fy[q], bt[j] += out.tj[q];
     }
     a->wxx += wxx, a->wyy += wyy, a->wxy += wxy, a->wyx += wyx, a->eel += eel;
     a->ddash += ddash, a->dfric += dfric, a->maxov = maxov, a->ns += (long)nsd;
@@ -334,8 +344,8 @@ static inline __attribute__((always_inline)) void frictional_contacts(const kctx
 
 /* One thread's part: pairs k0..k1 in chunks. */
 static inline __attribute__((always_inline)) void pair_range(const kctx *c, conv_t cv,
-                                                             int friction, long k0, long k1,
-                                                             acc_t *a)
+                                                             int friction, int parts, long k0,
+                                                             long k1, acc_t *a)
 {
     cand_t cand;
     long opened[RH_CHUNK];
@@ -345,9 +355,9 @@ static inline __attribute__((always_inline)) void pair_range(const kctx *c, conv
         const int nb = find_contacts(c, friction, c0, c1, &cand, opened, &no);
         if (friction) {
             if (no) a->dfric += open_springs(c, cv, opened, no);
-            frictional_contacts(c, cv, &cand, nb, a);
+            frictional_contacts(c, cv, parts, &cand, nb, a);
         } else {
-            normal_contacts(c, cv, &cand, nb, a);
+            normal_contacts(c, cv, parts, &cand, nb, a);
         }
     }
 }
@@ -362,17 +372,20 @@ RH_CLONES static void run_range(const kctx *c, conv_t cv, int friction, long k0,
                          cv.torque_at_contact == paper.torque_at_contact &&
                          cv.slip_at_contact == paper.slip_at_contact &&
                          cv.cap_total == paper.cap_total && cv.tdash == paper.tdash;
+    const int parts = c->ffx != c->fx;
+#define RH_PR(conv, fr) (parts ? pair_range(c, conv, fr, 1, k0, k1, a) : pair_range(c, conv, fr, 0, k0, k1, a))
     if (friction) {
         if (is_paper)
-            pair_range(c, paper, 1, k0, k1, a);
+            RH_PR(paper, 1);
         else
-            pair_range(c, cv, 1, k0, k1, a);
+            RH_PR(cv, 1);
     } else {
         if (!cv.reduced)
-            pair_range(c, paper, 0, k0, k1, a);
+            RH_PR(paper, 0);
         else
-            pair_range(c, cv, 0, k0, k1, a);
+            RH_PR(cv, 0);
     }
+#undef RH_PR
 }
 
 /* Threads the force loop uses: as many as asked for and have buffers. */
@@ -385,7 +398,7 @@ void rh_contact_part(rh_sim *s, int t, int nth, double dth, rh_cacc *acc)
 { /* t: the part, nth: the parts */
     const rh_params *p = &s->p;
     rh_nlist *nl = &s->nl;
-    const long n = s->n, np = nl->npairs;
+    const long n = s->n;
     const conv_t cv = {.reduced = p->dashpot == RH_DASHPOT_REDUCED,
                        /* lever of the torque, and lever of the spin in the slip velocity:
                         * the same one (contact: R - delta/2, radius: R) makes the contact's
@@ -405,31 +418,34 @@ void rh_contact_part(rh_sim *s, int t, int nth, double dth, rh_cacc *acc)
         .kt_inv = p->kt > 0 ? 1.0 / p->kt : 0.0, .dth = dth,
         .mid = p->veval == RH_VEVAL_PREDICT ? 0.5 * dth : 0.0,
     };
-    const long k0 = np * t / nth, k1 = np * (t + 1) / nth;
+    const long k0 = nl->start[rh_part_slot(n, t, nth)], k1 = nl->start[rh_part_slot(n, t + 1, nth)];
     /* the sums on this thread's stack: the acc[] of the threads share cache lines */
     acc_t mine = {0};
+    const long lo = rh_part_slot(n, t, nth), hi = rh_part_slot(n, t + 1, nth);
+    c.fx = s->fx, c.fy = s->fy, c.tq = s->tq, c.lo = lo, c.hi = hi;
+    memset(c.fx + lo, 0, (size_t)(hi - lo) * sizeof(double));
+    memset(c.fy + lo, 0, (size_t)(hi - lo) * sizeof(double));
+    memset(c.tq + lo, 0, (size_t)(hi - lo) * sizeof(double));
     if (nth == 1) {
-        c.fx = s->fx, c.fy = s->fy, c.tq = s->tq;
-        memset(c.fx, 0, (size_t)n * sizeof(double));
-        memset(c.fy, 0, (size_t)n * sizeof(double));
-        memset(c.tq, 0, (size_t)n * sizeof(double));
+        c.ffx = c.fx, c.ffy = c.fy, c.ftq = c.tq;
     } else {
-        c.fx = nl->tforce + (size_t)t * 3 * (size_t)n;
-        c.fy = c.fx + n, c.tq = c.fy + n;
-        /* the blocks this part touches (the same for every step of a list: found once),
-         * zeroed; the others stay untouched and are not read */
+        c.ffx = nl->tforce + (size_t)t * 3 * (size_t)n;
+        c.ffy = c.ffx + n, c.ftq = c.ffy + n;
+        /* the blocks where this part's partners lie outside its slots (the same for every
+         * step of a list: found once), zeroed there; the rest of the buffer is never
+         * touched */
         unsigned char *blk = nl->blk + (size_t)t * (size_t)nl->nblk;
         if (nl->blk_build != nl->nbuild) {
             memset(blk, 0, (size_t)nl->nblk);
             for (long k = k0; k < k1; k++)
-                blk[nl->own[k] / RH_BLOCK] = 1, blk[nl->nbr[k] / RH_BLOCK] = 1;
+                if (nl->nbr[k] < lo || nl->nbr[k] >= hi) blk[nl->nbr[k] / RH_BLOCK] = 1;
         }
         for (long b = 0; b < nl->nblk; b++) {
             if (!blk[b]) continue;
             const long i0 = b * RH_BLOCK, len = (i0 + RH_BLOCK < n ? RH_BLOCK : n - i0);
-            memset(c.fx + i0, 0, (size_t)len * sizeof(double));
-            memset(c.fy + i0, 0, (size_t)len * sizeof(double));
-            memset(c.tq + i0, 0, (size_t)len * sizeof(double));
+            memset(c.ffx + i0, 0, (size_t)len * sizeof(double));
+            memset(c.ffy + i0, 0, (size_t)len * sizeof(double));
+            memset(c.ftq + i0, 0, (size_t)len * sizeof(double));
         }
     }
     run_range(&c, cv, p->mu > 0.0, k0, k1, &mine);
@@ -454,21 +470,21 @@ void rh_contact_sum(rh_sim *s, int nth, long i0, long i1)
     const rh_nlist *nl = &s->nl;
     const long n = s->n;
     double *restrict fx = s->fx, *restrict fy = s->fy, *restrict tq = s->tq;
-    for (long a = i0; a < i1;) { /* block by block: only the threads that touched it */
-        const long b = a / RH_BLOCK, e = (b + 1) * RH_BLOCK < i1 ? (b + 1) * RH_BLOCK : i1;
-        int first = 1;
-        for (int u = 0; u < nth; u++) {
-            if (!nl->blk[(size_t)u * (size_t)nl->nblk + (size_t)b]) continue;
+    for (int q = 0; q < nth; q++) { /* the parts' slots within i0..i1 */
+        const long lo = rh_part_slot(n, q, nth), hi = rh_part_slot(n, q + 1, nth);
+        const long a0 = lo > i0 ? lo : i0, a1 = hi < i1 ? hi : i1;
+        if (a0 >= a1) continue;
+        for (int u = 0; u < nth; u++) { /* the others' partners there, in part order */
+            if (u == q) continue;
+            const unsigned char *blk = nl->blk + (size_t)u * (size_t)nl->nblk;
             const double *restrict c = nl->tforce + (size_t)u * 3 * (size_t)n;
-            if (first)
-                for (long i = a; i < e; i++) fx[i] = c[i], fy[i] = c[n + i], tq[i] = c[2 * n + i];
-            else
-                for (long i = a; i < e; i++) fx[i] += c[i], fy[i] += c[n + i], tq[i] += c[2 * n + i];
-            first = 0;
+            for (long b = a0 / RH_BLOCK; b * RH_BLOCK < a1; b++) {
+                if (!blk[b]) continue;
+                const long e0 = b * RH_BLOCK > a0 ? b * RH_BLOCK : a0;
+                const long e1 = (b + 1) * RH_BLOCK < a1 ? (b + 1) * RH_BLOCK : a1;
+                for (long i = e0; i < e1; i++) fx[i] += c[i], fy[i] += c[n + i], tq[i] += c[2 * n + i];
+            }
         }
-        if (first)
-            for (long i = a; i < e; i++) fx[i] = fy[i] = tq[i] = 0.0;
-        a = e;
     }
 }
 
@@ -488,7 +504,7 @@ static void forces_work(void *arg, int t, int nth)
     const int np = nl->nparts, q0 = nl->part_bnd[t], q1 = nl->part_bnd[t + 1];
     for (int q = q0; q < q1; q++) rh_contact_part(j->s, q, np, j->dth, &j->part[q]);
     rh_team_barrier(nl->team);
-    rh_contact_sum(j->s, np, n * q0 / np, n * q1 / np);
+    rh_contact_sum(j->s, np, rh_part_slot(n, q0, np), rh_part_slot(n, q1, np));
 }
 
 static void contact_forces(rh_sim *s, double dth)

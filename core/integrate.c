@@ -19,12 +19,14 @@
  *
  * The two particle loops are written once, inline, with the switches (rotation, predicted
  * velocities) as arguments that each caller fixes, so the compiler drops what a scene does
- * not need.  With threads (core/team.h) the whole step runs on the team: each loop over
- * consecutive slot ranges, one per thread, the contact forces over equal parts of the pair
- * list into per-thread buffers summed in thread order, the bookkeeping between the drift
- * and the forces (a rebuild) on thread 0, and the per-thread partial sums (displacements,
- * kinetic stress, energies) combined in thread order: bitwise reproducible for a given
- * thread count. */
+ * not need.  With threads (core/team.h) the whole step runs on the team, in fixed parts
+ * (state.h: rh_part_slot) that the threads take in consecutive runs: the particle loops
+ * over the parts' slots, the contact forces over the pairs the parts' slots own (each
+ * part's forces on its own slots in place, on partners across its borders into a buffer
+ * of its own, added by the partners' part before its kick), the bookkeeping between the
+ * drift and the forces (a wrap, a rebuild) on thread 0 when one is due, and the parts'
+ * partial sums (displacements, kinetic stress, energies) combined in part order: bitwise
+ * reproducible, and the same for 2 to 8 threads. */
 #include <math.h>
 #include <stdio.h>
 #include <time.h>
@@ -205,20 +207,54 @@ RH_CLONES static void drag_kick_range(rh_sim *s, long i0, long i1, kin_t *out)
         drag_kick(s, i0, i1, 0, out);
 }
 
-/* Between the drift and the forces, by one thread: the threads' displacement sums, the
- * wrap, who jumped (before a rebuild re-sorts the slots: s->tmp holds the jumps), the list.
- * Returns 0 or the rebuild's error. */
-static int between(rh_sim *s, const drift_t *dr, int nth, double *jump2_out, long *jumper)
+/* The threads' displacement sums of the drift combined, in part order. */
+static drift_t drift_total(const drift_t *dr, int nth)
+{
+    drift_t d = dr[0];
+    for (int t = 1; t < nth; t++) {
+        d.dmax2 = dr[t].dmax2 > d.dmax2 ? dr[t].dmax2 : d.dmax2;
+        d.jump2 = dr[t].jump2 > d.jump2 ? dr[t].jump2 : d.jump2;
+        d.jsum += dr[t].jsum, d.outside += dr[t].outside;
+    }
+    return d;
+}
+
+/* What decides whether a step needs bookkeeping between the drift and the forces, as it
+ * was before the step: thread 0 changes the list in that bookkeeping while another thread
+ * may still be deciding. */
+typedef struct {
+    rh_build_due build;
+    int own_ok;
+    double skin2;
+} due_in;
+
+static due_in due_before(const rh_sim *s)
+{
+    const rh_nlist *nl = &s->nl;
+    return (due_in){{s->rebuild_every, nl->nbuild, nl->strain_since, nl->rlist, s->p.r_large},
+                    nl->own_ok,
+                    s->p.skin * s->p.skin};
+}
+
+/* Whether the step needs that bookkeeping, on one thread: a wrap, a jump to report, a list
+ * to build or to derive owners for (what between() does).  Most steps need none; each
+ * thread decides it from the same sums and the same copy, so the team meets only when
+ * one is due. */
+static int between_due(const due_in *in, const drift_t *d)
+{
+    return d->outside > 0.0 || !isfinite(d->jsum) || d->jump2 > in->skin2 || !in->own_ok ||
+           rh_nlist_due(&in->build, d->dmax2);
+}
+
+/* Between the drift and the forces, by one thread: the wrap, who jumped (before a rebuild
+ * re-sorts the slots: s->tmp holds the jumps), the list.  Returns 0 or the rebuild's
+ * error. */
+static int between(rh_sim *s, const drift_t *d, double *jump2_out, long *jumper)
 {
     const double skin2 = s->p.skin * s->p.skin;
-    double dmax2 = dr[0].dmax2, jump2 = dr[0].jump2, jsum = dr[0].jsum, outside = dr[0].outside;
-    for (int t = 1; t < nth; t++) {
-        dmax2 = dr[t].dmax2 > dmax2 ? dr[t].dmax2 : dmax2;
-        jump2 = dr[t].jump2 > jump2 ? dr[t].jump2 : jump2;
-        jsum += dr[t].jsum, outside += dr[t].outside;
-    }
-    s->nl.dmax2 = dmax2;
-    if ((outside > 0.0 || !isfinite(jsum)) && wrap(s) > 0) jump2 = INFINITY;
+    double jump2 = d->jump2;
+    s->nl.dmax2 = d->dmax2;
+    if ((d->outside > 0.0 || !isfinite(d->jsum)) && wrap(s) > 0) jump2 = INFINITY;
     *jumper = -1;
     if (jump2 > skin2)
         for (long i = 0, best = -1; i < s->n; i++)
@@ -243,10 +279,20 @@ typedef struct {
     drift_t *dr;
     rh_cacc *acc;
     kin_t *kn;
+    due_in due;
     double jump2;
     long jumper;
     int rc;
 } step_job;
+
+/* rh_sim_profile: the phase that just ended, timed from *c0 (which it moves on). */
+static inline void mark(double *ph, int k, double *c0)
+{
+    if (!ph) return;
+    const double c1 = now();
+    ph[k] += c1 - *c0;
+    *c0 = c1;
+}
 
 static void step_work(void *arg, int t, int nth)
 {
@@ -256,40 +302,59 @@ static void step_work(void *arg, int t, int nth)
     rh_team *team = nl->team;
     const long n = s->n;
     const int np = nl->nparts, q0 = nl->part_bnd[t], q1 = nl->part_bnd[t + 1];
-    double busy = 0, t0 = now();
-    for (int q = q0; q < q1; q++) kick_drift_range(s, n * q / np, n * (q + 1) / np, &j->dr[q]);
+    double *ph = s->prof_on && t < RH_PROF_THREADS ? s->prof[t].t : NULL;
+    double busy = 0, t0 = now(), c0 = t0;
+    (void)nth;
+    for (int q = q0; q < q1; q++)
+        kick_drift_range(s, rh_part_slot(n, q, np), rh_part_slot(n, q + 1, np), &j->dr[q]);
     busy += now() - t0;
+    mark(ph, RH_PH_DRIFT, &c0);
     rh_team_barrier(team);
-    if (t == 0) j->rc = between(s, j->dr, np, &j->jump2, &j->jumper);
-    rh_team_barrier(team);
-    if (j->rc < 0) return;
+    mark(ph, RH_PH_WAIT_DRIFT, &c0);
+    const drift_t d = drift_total(j->dr, np);
+    int rc = 0; /* j->rc is written only before a barrier all threads meet at */
+    if (between_due(&j->due, &d)) {
+        if (t == 0) j->rc = between(s, &d, &j->jump2, &j->jumper);
+        rh_team_barrier(team);
+        rc = j->rc;
+    } else if (t == 0) { /* nothing to do: what between() would have left */
+        s->nl.dmax2 = d.dmax2, j->jump2 = d.jump2, j->jumper = -1;
+    }
+    mark(ph, RH_PH_BETWEEN, &c0);
+    if (rc < 0) return;
     t0 = now();
     for (int q = q0; q < q1; q++) rh_contact_part(s, q, np, s->p.dt, &j->acc[q]);
     busy += now() - t0;
+    mark(ph, RH_PH_FORCE, &c0);
     rh_team_barrier(team);
+    mark(ph, RH_PH_WAIT_FORCE, &c0);
     t0 = now();
-    for (int q = q0; q < q1; q++) {
-        const long i0 = n * q / np, i1 = n * (q + 1) / np;
+    for (int q = q0; q < q1; q++) { /* the parts' buffers summed, then the kick */
+        const long i0 = rh_part_slot(n, q, np), i1 = rh_part_slot(n, q + 1, np);
         rh_contact_sum(s, np, i0, i1);
         drag_kick_range(s, i0, i1, &j->kn[q]);
     }
     nl->busy[8 * t] += busy + now() - t0;
+    mark(ph, RH_PH_KICK, &c0);
 }
 
-/* Every 16 steps: a part moves from the busier of two neighbouring threads to the other
- * when that evens their work (the results do not change: they depend on the parts only). */
+/* Every 32 steps: a part moves from the busier of two neighbouring threads to the other
+ * when that evens their work by more than the noise of the clocks (3%: a part that moves
+ * takes its particles' cache lines to the other core, and one that moves back and forth
+ * with the noise costs more than it saves).  The results do not change: they depend on
+ * the parts only. */
 static void balance(rh_nlist *nl)
 {
-    if (++nl->busy_steps < 16) return;
+    if (++nl->busy_steps < 32) return;
     const int nth = nl->nscr;
     for (int t = 0; t + 1 < nth; t++) {
         const double a = nl->busy[8 * t], b = nl->busy[8 * (t + 1)];
         const int na = nl->part_bnd[t + 1] - nl->part_bnd[t];
         const int nb = nl->part_bnd[t + 2] - nl->part_bnd[t + 1];
         const double pa = na ? a / na : 0, pb = nb ? b / nb : 0; /* time per part */
-        if (na > 1 && b + pb < a) /* t's last part to t + 1: faster for both */
+        if (na > 1 && b + pb < 0.97 * a) /* t's last part to t + 1: faster for both */
             nl->part_bnd[t + 1]--;
-        else if (nb > 1 && a + pa < b)
+        else if (nb > 1 && a + pa < 0.97 * b)
             nl->part_bnd[t + 1]++;
     }
     for (int t = 0; t < nth; t++) nl->busy[8 * t] = 0;
@@ -324,14 +389,21 @@ int rh_integrate_step(rh_sim *s)
     double jump2 = 0.0;
     long jumper = -1;
     int rc = 0;
+    double *ph = s->prof_on ? s->prof[0].t : NULL, c0 = ph ? now() : 0.0;
+    const double c_start = c0;
     if (nth == 1) {
         kick_drift_range(s, 0, n, &dr[0]);
-        if ((rc = between(s, dr, 1, &jump2, &jumper)) < 0) return rc;
+        mark(ph, RH_PH_DRIFT, &c0);
+        if ((rc = between(s, &dr[0], &jump2, &jumper)) < 0) return rc;
+        mark(ph, RH_PH_BETWEEN, &c0);
         rh_contact_part(s, 0, 1, dt, &acc[0]);
+        mark(ph, RH_PH_FORCE, &c0);
         drag_kick_range(s, 0, n, &kn[0]);
+        mark(ph, RH_PH_KICK, &c0);
     } else {
-        /* three barriers per step, and the hand-over to the team and back */
-        step_job job = {s, dr, acc, kn, 0.0, -1, 0};
+        /* two barriers per step (three with a rebuild or a wrap), and the hand-over to the
+         * team and back */
+        step_job job = {s, dr, acc, kn, due_before(s), 0.0, -1, 0};
         rh_team_run(s->nl.team, step_work, &job);
         if (job.rc < 0) return job.rc;
         jump2 = job.jump2, jumper = job.jumper;
@@ -368,6 +440,11 @@ int rh_integrate_step(rh_sim *s)
     o->strain = s->strain;
     o->gdot = gdot;
     o->offset = s->offset;
+    if (ph) {
+        ph[RH_PH_STEP] += now() - c_start;
+        s->prof_steps++;
+        s->prof_threads = nth;
+    }
 
     if (!isfinite(o->pxx + o->pyy + o->pxy + o->ekin + o->erot + o->eel)) {
         snprintf(s->trouble, sizeof s->trouble, "non-finite stress or energy at step %ld",

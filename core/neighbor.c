@@ -3,7 +3,8 @@
  * Build: particles are counting-sorted by cell (row-major), so the force loop walks memory
  * in order; for each particle the 3 rows of cells around it are scanned (the rows across
  * the sheared boundary shifted by the image offset; cells are at least rlist = 2 R_max +
- * skin wide), and partners with a higher slot closer than R_i + R_j + skin are kept: the
+ * skin wide), and partners closer than R_i + R_j + skin are kept, each pair once (by the
+ * lower slot, across the sheared boundary by the upper one: see the build): the
  * cutoff of each pair is its own contact distance plus the skin, which leaves out about a
  * fifth of the pairs a common cutoff rlist would keep (small-small pairs need 2 R_s + skin
  * only).  A pair left out was at r >= R_i + R_j + skin at the build; after a strain dgamma
@@ -72,12 +73,23 @@ int rh_nlist_history_enable(rh_sim *s, int on)
 
 int rh_nlist_needs_build(const rh_sim *s)
 {
+    return rh_nlist_needs_build_at(s, s->nl.dmax2);
+}
+
+int rh_nlist_needs_build_at(const rh_sim *s, double dmax2)
+{
     const rh_nlist *nl = &s->nl;
-    if (s->rebuild_every || nl->nbuild == 0) return 1;
-    double rc = 2.0 * s->p.r_large;
-    double g = nl->strain_since;
+    const rh_build_due b = {s->rebuild_every, nl->nbuild, nl->strain_since, nl->rlist, s->p.r_large};
+    return rh_nlist_due(&b, dmax2);
+}
+
+int rh_nlist_due(const rh_build_due *b, double dmax2)
+{
+    if (b->every || b->nbuild == 0) return 1;
+    double rc = 2.0 * b->r_large;
+    double g = b->strain_since;
     if (g >= 0.5) return 1;
-    return (rc + 2.0 * sqrt(nl->dmax2)) >= nl->rlist * (1.0 - g);
+    return (rc + 2.0 * sqrt(dmax2)) >= b->rlist * (1.0 - g);
 }
 
 static int grow_owners(rh_nlist *nl, long cap)
@@ -290,7 +302,7 @@ int rh_nlist_build(rh_sim *s)
         int cy = (int)(s->y[i] / cw);
         if (cy >= ncy) cy = ncy - 1;
         for (int dyc = -1; dyc <= 1; dyc++) {
-            int row = cy + dyc;
+            int row = cy + dyc, across = 1;
             double xs = s->x[i];
             if (row >= ncy) { /* image above: x_j + offset near x_i */
                 row -= ncy;
@@ -298,6 +310,8 @@ int rh_nlist_build(rh_sim *s)
             } else if (row < 0) {
                 row += ncy;
                 xs += s->offset;
+            } else {
+                across = 0;
             }
             /* cw >= rl, so at most 3 columns (4 if rounding bites); never visit one twice */
             int c0 = (int)floor((xs - rl) / cw), c1 = (int)floor((xs + rl) / cw);
@@ -309,7 +323,11 @@ int rh_nlist_build(rh_sim *s)
                 seen[nseen++] = col;
                 long cell = (long)row * ncx + col;
                 for (long j = nl->cell_start[cell]; j < nl->cell_start[cell + 1]; j++) {
-                    if (j <= i) continue;
+                    /* each pair once: the lower slot owns it, except across the sheared
+                     * boundary, where the upper one (in the top row) does: then the threads
+                     * that take the bottom and the top of the slots each read the other's
+                     * border row once, instead of the top one reading both borders */
+                    if (across ? j >= i : j <= i) continue;
                     if (try_pair(s, i, j, skin, rl2)) {
                         if (np >= nl->cap && (rc = grow_pairs(nl, np + 1)) < 0) return rc;
                         nl->nbr[np++] = (int32_t)j;

@@ -11,29 +11,54 @@
 #include "error.h"
 #include "state.h"
 
+/* The per-particle arrays, in the order of their place in the slab. */
+#define RH_NARRAYS 18
+static void particle_arrays(rh_sim *s, double **d[RH_NARRAYS])
+{
+    double **a[RH_NARRAYS] = {&s->x,   &s->y,   &s->vx,  &s->vy,   &s->w,    &s->fx,
+                              &s->fy,  &s->tq,  &s->ax,  &s->ay,   &s->rad,  &s->mass,
+                              &s->minv, &s->iinv, &s->vex, &s->vey, &s->wex, &s->tmp};
+    memcpy(d, a, sizeof a);
+}
+
 static void free_arrays(rh_sim *s)
 {
-    double **d[] = {&s->x,   &s->y,    &s->vx,   &s->vy,  &s->w,   &s->fx,  &s->fy,
-                    &s->tq,  &s->ax,   &s->ay,   &s->rad, &s->mass, &s->minv, &s->iinv,
-                    &s->vex, &s->vey,  &s->wex,  &s->tmp, &s->tfx};
-    for (size_t i = 0; i < sizeof d / sizeof *d; i++) {
-        free(*d[i]);
-        *d[i] = NULL;
-    }
+    double **d[RH_NARRAYS];
+    particle_arrays(s, d);
+    for (int i = 0; i < RH_NARRAYS; i++) *d[i] = NULL;
+    free(s->slab);
+    free(s->tfx);
     free(s->tag);
     free(s->perm);
+    s->slab = s->tfx = NULL;
     s->tag = s->perm = NULL;
     rh_nlist_free(&s->nl);
 }
 
+/* The per-particle arrays live in one slab, each in pages of its own with a free page
+ * after it, and each starting three cache lines further into its page than the one
+ * before.  Why: with threads the first and the last slots of an array belong to different
+ * threads, and a thread streaming to the end of one array drew the start of the next one
+ * into its cache (the hardware prefetcher runs on within a page): the other thread's
+ * first part then ran three times slower (docs/performance.md).  The stagger keeps slot i
+ * of the 18 arrays out of one set of the L1 cache, where page-aligned arrays would all
+ * fall. */
+static size_t array_stride(long n)
+{
+    return ((size_t)n * sizeof(double) + 3 * 64 * RH_NARRAYS + 4095) / 4096 * 4096 + 4096;
+}
+
 static int alloc_arrays(rh_sim *s)
 {
-    size_t n = (size_t)s->n;
-    double **d[] = {&s->x,   &s->y,   &s->vx,  &s->vy,   &s->w,    &s->fx,   &s->fy,
-                    &s->tq,  &s->ax,  &s->ay,  &s->rad,  &s->mass, &s->minv, &s->iinv,
-                    &s->vex, &s->vey, &s->wex, &s->tmp};
-    for (size_t i = 0; i < sizeof d / sizeof *d; i++)
-        if (!(*d[i] = calloc(n, sizeof(double)))) return RH_ENOMEM;
+    size_t n = (size_t)s->n, stride = array_stride(s->n);
+    void *slab = NULL;
+    if (posix_memalign(&slab, 4096, stride * RH_NARRAYS) != 0) return RH_ENOMEM;
+    memset(slab, 0, stride * RH_NARRAYS);
+    s->slab = slab;
+    double **d[RH_NARRAYS];
+    particle_arrays(s, d);
+    for (int i = 0; i < RH_NARRAYS; i++)
+        *d[i] = (double *)((char *)slab + (size_t)i * stride + (size_t)i * 3 * 64);
     s->tag = calloc(n, sizeof *s->tag);
     s->perm = calloc(n, sizeof *s->perm);
     if (!s->tag || !s->perm) return RH_ENOMEM;
@@ -172,7 +197,7 @@ void rh_sim_view(const rh_sim *s, rh_view *v)
 
 size_t rh_sim_bytes(const rh_sim *s)
 {
-    size_t b = sizeof *s + (size_t)s->n * (18 * sizeof(double) + 2 * sizeof(long));
+    size_t b = sizeof *s + array_stride(s->n) * RH_NARRAYS + (size_t)s->n * 2 * sizeof(long);
     b += (size_t)s->nl.cap * (sizeof(int32_t) + (s->nl.hx ? 2 * sizeof(double) : 0));
     b += ((size_t)s->n + 1) * 2 * sizeof(long);
     b += (size_t)s->nl.carry_cap * (sizeof(long) + 2 * sizeof(double));
@@ -183,6 +208,22 @@ size_t rh_sim_bytes(const rh_sim *s)
 long rh_sim_rebuilds(const rh_sim *s)
 {
     return s->nl.nbuild;
+}
+
+void rh_sim_profile(rh_sim *s, int on)
+{
+    memset(s->prof, 0, sizeof s->prof);
+    s->prof_steps = 0;
+    s->prof_threads = 1;
+    s->prof_on = on != 0;
+}
+
+void rh_sim_profile_get(const rh_sim *s, rh_profile *out)
+{
+    out->steps = s->prof_steps;
+    out->threads = s->prof_threads;
+    for (int t = 0; t < RH_PROF_THREADS; t++)
+        for (int k = 0; k < RH_NPHASE; k++) out->t[t][k] = s->prof[t].t[k];
 }
 
 int rh_sim_set_threads(rh_sim *s, int nthreads)

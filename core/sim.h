@@ -137,6 +137,24 @@ size_t rh_sim_bytes(const rh_sim *s);
 long rh_sim_rebuilds(const rh_sim *s);
 /* Threads for the force loop (OpenMP); 1 when built without it. */
 int rh_sim_set_threads(rh_sim *s, int nthreads);
+/* Where the time of the steps goes (benchmarks, docs/performance.md): wall seconds per
+ * thread in each phase of a step, summed over the steps since rh_sim_profile(s, 1), which
+ * zeroes them (0 stops; off, a step reads no clock for it).  DRIFT: first half kick and
+ * drift; WAIT_DRIFT: the wait for the others' drift; BETWEEN: wrap, rebuild and the wait
+ * for them (steps that need none skip it); FORCE: contact forces; WAIT_FORCE: the wait for
+ * the others' forces; KICK: drag, second half kick (with threads: and the sum of the
+ * force buffers).  STEP, thread 0 only: all of rh_sim_step (what is not in thread 0's
+ * phases is the hand-over to the team and back, and the step's observables). */
+enum { RH_PH_DRIFT, RH_PH_WAIT_DRIFT, RH_PH_BETWEEN, RH_PH_FORCE, RH_PH_WAIT_FORCE, RH_PH_KICK,
+       RH_PH_STEP, RH_NPHASE };
+#define RH_PROF_THREADS 8 /* threads beyond are not timed */
+typedef struct {
+    long steps;
+    int threads;                          /* of the last step */
+    double t[RH_PROF_THREADS][RH_NPHASE]; /* seconds */
+} rh_profile;
+void rh_sim_profile(rh_sim *s, int on);
+void rh_sim_profile_get(const rh_sim *s, rh_profile *out);
 /* Test hook: rebuild the neighbour list on every step (1) or on the displacement
  * criterion (0, the default). */
 void rh_sim_force_rebuild_every_step(rh_sim *s, int on);

@@ -39,10 +39,11 @@ typedef struct rh_nlist {
     int32_t *own;
     long own_cap;
     int own_ok;
-    /* With several threads the step is cut into nparts fixed parts (slot ranges, pair-list
-     * ranges), the threads take consecutive runs of parts (part_bnd[t] .. part_bnd[t+1]),
-     * and every part of the pairs has its own force buffer (3 n doubles: fx, fy, tq), summed
-     * in part order: the results depend on the parts only, never on which thread ran which,
+    /* With several threads the step is cut into nparts fixed parts (slot ranges and the
+     * pairs they own: rh_part_slot), the threads take consecutive runs of parts
+     * (part_bnd[t] .. part_bnd[t+1]), and every part has a force buffer of its own (3 n
+     * doubles: fx, fy, tq) for its partners outside its slots, added in part order: the
+     * results depend on the parts only, never on which thread ran which,
      * so the runs can move between threads to balance them (cores of a VM differ in speed
      * from minute to minute).  nscr threads (1: none of this), for n = nscr_n. */
     int nscr, nparts;
@@ -52,14 +53,22 @@ typedef struct rh_nlist {
     int *part_bnd;        /* nscr + 1 */
     double *busy;         /* per thread, 8 doubles apart: seconds at work since the last look */
     long busy_steps;
-    /* which blocks of RH_BLOCK slots each part of the pairs touches (nparts rows of nblk
-     * flags), so that its buffer is zeroed and summed only there: buffers then cross
-     * between the cores only where the parts meet; valid for the list of build blk_build
-     * (-1: to be found again) */
+    /* in which blocks of RH_BLOCK slots each part of the pairs has partners outside its
+     * own slots (nparts rows of nblk flags), so that its buffer is zeroed and summed only
+     * there; valid for the list of build blk_build (-1: to be found again) */
     unsigned char *blk;
     long nblk, blk_build;
 } rh_nlist;
 #define RH_BLOCK 64
+
+/* First slot of part q of np (q = np: n): equal ranges, cut at whole cache lines (8
+ * doubles) so that no line of a particle array is written by two threads.  Part q of the
+ * pairs is the pairs its slots own, start[rh_part_slot(q)] .. start[rh_part_slot(q + 1)]:
+ * a thread's forces then land on its own slots but for the partners across its borders. */
+static inline long rh_part_slot(long n, int q, int np)
+{
+    return q >= np ? n : (n * q / np) & ~7L;
+}
 
 struct rh_sim {
     rh_params p;
@@ -89,13 +98,32 @@ struct rh_sim {
     int rebuild_every;
     int nthreads;
     double *tfx; /* per-thread force buffers (3 n per thread beyond the first) */
+    void *slab;  /* holds x .. tmp (core/sim.c) */
+    /* rh_sim_profile: each thread's phases on cache lines of its own */
+    int prof_on;
+    long prof_steps;
+    int prof_threads;
+    struct {
+        _Alignas(64) double t[8];
+    } prof[RH_PROF_THREADS];
 };
+_Static_assert(RH_NPHASE <= 8, "a thread's phases fill one cache line");
 
 /* neighbor.c */
 int rh_nlist_alloc(rh_sim *s);
 void rh_nlist_free(rh_nlist *nl);
 int rh_nlist_build(rh_sim *s); /* sorts particles by cell, rebuilds, carries history */
 int rh_nlist_needs_build(const rh_sim *s);
+/* the same with dmax2 for nl.dmax2 */
+int rh_nlist_needs_build_at(const rh_sim *s, double dmax2);
+/* the same from a copy of what it reads: the threads of a step decide it each on its own
+ * from a copy made before the step, which the rebuild then changes at will */
+typedef struct {
+    int every;
+    long nbuild;
+    double strain_since, rlist, r_large;
+} rh_build_due;
+int rh_nlist_due(const rh_build_due *b, double dmax2);
 int rh_nlist_history_enable(rh_sim *s, int on);
 int rh_nlist_owners(rh_sim *s);              /* derives own[] when !own_ok */
 int rh_nlist_scratch(rh_sim *s, int nthreads); /* buffers and team for nthreads threads */
@@ -127,9 +155,10 @@ static inline double rh_le_image(const rh_sim *s, double *dx, double *dy)
  * and fills the contact parts of s->obs. */
 void rh_contact_forces(rh_sim *s);
 /* The same in parts, for a caller that runs its own team's work (core/team.h): part q of
- * np = nl.nparts (equal consecutive ranges of the pair list) into its accumulators, which
- * it zeroes first: fx/fy/tq when np = 1, else its own buffers nl.tforce + 3 n q, which the
- * caller sums into fx/fy/tq in part order with rh_contact_sum(), and its sums into acc[q];
+ * np = nl.nparts (the pairs the slots rh_part_slot(q) .. rh_part_slot(q + 1) own) into
+ * fx/fy/tq on its own slots and into its buffer nl.tforce + 3 n q on the others, which it
+ * zeroes first (with np = 1 all are its own), and its sums into acc[q]; the caller adds
+ * the buffers onto each part's slots with rh_contact_sum() once all parts are done, and
  * rh_contact_finish() makes the observables of acc[0 .. np), in part order.  nl.own must
  * be valid (own_ok). */
 typedef struct rh_cacc {
@@ -140,7 +169,7 @@ typedef struct rh_cacc {
 int rh_contact_threads(const rh_sim *s); /* threads of the step now: 1 or nl.nscr */
 void rh_contact_part(rh_sim *s, int q, int np, double dth, rh_cacc *acc);
 void rh_contact_finish(rh_sim *s, const rh_cacc *acc, int np);
-/* fx/fy/tq of slots i0..i1 as the sum of the np > 1 parts' buffers, in part order. */
+/* fx/fy/tq of slots i0..i1: the np > 1 other parts' buffers added, in part order. */
 void rh_contact_sum(rh_sim *s, int np, long i0, long i1);
 /* The same at a state set from outside (prepare, set-phi, a given configuration): the
  * springs are taken as they are, without a step's increment (as LAMMPS's setup). */

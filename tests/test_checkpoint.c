@@ -599,7 +599,9 @@ static void bad_files(void)
                      {"a partner slot out of range", 1},
                      {"neighbour offsets that decrease", 2},
                      {"an image offset outside [0, L)", 3},
-                     {"a negative radius", 4}};
+                     {"a negative radius", 4},
+                     {"a pair listed twice", 5},
+                     {"a slot paired with itself", 6}};
     for (size_t k = 0; k < sizeof forgeries / sizeof *forgeries; k++) {
         rh_sim *fz = NULL;
         if (rh_checkpoint_load(&fz, NULL, good, NULL, why, sizeof why) < 0) break;
@@ -616,8 +618,17 @@ static void bad_files(void)
         case 3:
             fz->offset = fz->L * 1.5;
             break;
-        default:
+        case 4:
             fz->rad[7] = -0.5;
+            break;
+        default: { /* a slot with two partners: the second becomes the first's (5), or
+                    * the slot itself (6) */
+            long i = 0;
+            while (i < fz->n && fz->nl.start[i + 1] - fz->nl.start[i] < 2) i++;
+            if (i == fz->n) break;
+            const long p0 = fz->nl.start[i];
+            fz->nl.nbr[p0 + 1] = forgeries[k].kind == 5 ? fz->nl.nbr[p0] : (int32_t)i;
+        }
         }
         rc = rh_checkpoint_save(fz, NULL, bad, NULL, why, sizeof why);
         rh_sim_free(fz);
