@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs every test of rheod: the Release build (warnings are errors),
-# the same tests under AddressSanitizer + UndefinedBehaviorSanitizer, and a short libFuzzer
-# run of the protocol parser.  Ends with one line `rheod tests: N passed, M failed`.
+# the same tests under AddressSanitizer + UndefinedBehaviorSanitizer, the threaded step
+# under ThreadSanitizer, and a short libFuzzer run of the protocol parser.  Ends with one
+# line `rheod tests: N passed, M failed`.
 set -uo pipefail
 cd "$(dirname "$0")"
 scripts/setup.sh || exit 1
@@ -36,6 +37,28 @@ if cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRHEOD_WERROR=ON 
 else
     tail -n 30 build-asan.log
     echo "sanitizer build failed"
+    failed=$((failed + 1))
+fi
+
+# The threaded step under ThreadSanitizer: a data race between the team's threads (or a
+# barrier one thread skips) shows here, where a Release run may pass by luck of timing.
+echo "== the threaded step under ThreadSanitizer (test_threads, test_checkpoint)"
+if cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRHEOD_WERROR=ON \
+        -DRHEOD_SANITIZE=thread >/dev/null &&
+    cmake --build build-tsan -j"$jobs" --target test_threads test_checkpoint >build-tsan.log 2>&1; then
+    for t in test_threads test_checkpoint; do
+        if TSAN_OPTIONS=halt_on_error=1 build-tsan/bin/$t >build-tsan/$t.log 2>&1; then
+            tail -n 1 build-tsan/$t.log
+            passed=$((passed + 1))
+        else
+            tail -n 40 build-tsan/$t.log
+            echo "$t under ThreadSanitizer: FAILED"
+            failed=$((failed + 1))
+        fi
+    done
+else
+    tail -n 30 build-tsan.log
+    echo "ThreadSanitizer build failed"
     failed=$((failed + 1))
 fi
 
