@@ -12,16 +12,20 @@
 #   machine what two threads can reach here: the single-threaded N=4900 scene pinned to each
 #           core (taskset), alone and both at once, and so the ceiling (r0 + r1) / max(r0, r1)
 #           of a two-thread speed-up over the faster core; the team's barrier and hand-over
-#           costs (rheod-bench sync).
+#           costs (rheod-bench sync); `rounds` rounds of each core alone then 2 threads, and
+#           the median ratio of 2 threads to the faster core; where a step's time goes on 1
+#           and 2 threads (rheod-bench speed profile=1).
 #   memory  bytes per particle, and a few steps at N = 1e6.
 #   daemon  the standard scene through build/bin/rheod (import-lammps, run, one client
-#           subscribed to every step's stress) against the bare core on the same file.
+#           subscribed to every step's stress) against the bare core on the same file, in
+#           `rounds` interleaved rounds; the median of the rounds' ratios to the bare core.
 #   dt      speed against error: the standard scene and one near jamming (phi=0.80,
 #           gdot=1e-3), dt from 0.005 up to instability; <sigma_xy>, <p> with blocking errors
 #           relative to the smallest dt; the stability limit by bisection; a plot
 #           (docs/dt_error.png, with gnuplot).
 #
-# keys [defaults]: parts [machine,speed,memory,daemon,dt]  reps [3]  build [build]  work [a new
+# keys [defaults]: parts [machine,speed,memory,daemon,dt]  reps [3]  rounds [7] (interleaved
+#   rounds of the machine and daemon parts, reported as medians)  build [build]  work [a new
 #   temporary folder]  keep [0]  long [0] (long=1: the dt study over 4x the strain)
 #   plot [docs/dt_error.png]  lammps [1] (0: rheod only)
 # Needs: a built tree (cmake --build build), python3; LAMMPS (`lmp`, Debian package lammps)
@@ -32,7 +36,7 @@ set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$here/.." && pwd)
-parts=machine,speed,memory,daemon,dt reps=3 build=build work="" keep=0 long=0 lammps=1
+parts=machine,speed,memory,daemon,dt reps=3 rounds=7 build=build work="" keep=0 long=0 lammps=1
 plot=$root/docs/dt_error.png
 for kv in "$@"; do
     case "$kv" in
@@ -40,7 +44,7 @@ for kv in "$@"; do
         sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed '$d; s/^# \{0,1\}//'
         exit 0
         ;;
-    parts=* | reps=* | build=* | work=* | keep=* | long=* | plot=* | lammps=*)
+    parts=* | reps=* | rounds=* | build=* | work=* | keep=* | long=* | plot=* | lammps=*)
         printf -v "${kv%%=*}" '%s' "${kv#*=}"
         ;;
     *)
@@ -152,10 +156,18 @@ rheod_rate() { # N steps warm threads mu [more keys] -> rate
         sed -n 's/.* rate=\([^ ]*\) .*/\1/p'
 }
 
+median() { # numbers... -> their median
+    printf '%s\n' "$@" | sort -g | awk '{ v[NR] = $1 } END {
+        if (NR) printf "%.3f", NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'
+}
+range() { # numbers... -> "min..max"
+    printf '%s\n' "$@" | sort -g | awk 'NR == 1 { a = $1 } { b = $1 } END { printf "%s..%s", a, b }'
+}
+
 summary=()
 if has machine && [ "$(nproc)" -ge 2 ] && command -v taskset >/dev/null; then
     say ""
-    say "== the machine: N=4900 on one thread pinned to each core (best of $reps), and the team's sync"
+    say "== the machine: N=4900 on one thread pinned to each core, both at once, and 2 threads"
     pinned() { taskset -c "$1" "$bench" speed data="$(data 4900)" steps=10000 warm=1000 | sed -n 's/.* rate=\([^ ]*\) .*/\1/p'; }
     read -r c0 s0 <<<"$(best_of pinned 0)"
     read -r c1 s1 <<<"$(best_of pinned 1)"
@@ -165,7 +177,22 @@ if has machine && [ "$(nproc)" -ge 2 ] && command -v taskset >/dev/null; then
     sync=$("$bench" sync threads=2 steps=100000)
     say "core 0: $c0 (+-$s0%); core 1: $c1 (+-$s1%); both at once (core 1, core 0): $both"
     say "ceiling of a two-thread speed-up over the faster core: $ceil; team sync: $sync"
+    # round by round: each core alone, then 2 threads, so that all three see the same minute
+    fast=() mean=()
+    for ((q = 0; q < rounds; q++)); do
+        a=$(pinned 0) b=$(pinned 1)
+        c=$(rheod_rate 4900 10000 1000 2 1)
+        fast+=("$(awk -v a="$a" -v b="$b" -v c="$c" 'BEGIN { printf "%.3f", c / (a > b ? a : b) }')")
+        mean+=("$(awk -v a="$a" -v b="$b" -v c="$c" 'BEGIN { printf "%.3f", 2 * c / (a + b) }')")
+        say "   round $q: core 0 $a, core 1 $b, 2 threads $c"
+    done
+    mf=$(median "${fast[@]}") mm=$(median "${mean[@]}")
+    say "2 threads over the faster core, round by round: ${fast[*]} (median $mf); over the mean of the cores: median $mm"
+    say "where the time goes (us per step; bench/bench.c, profile=1), 1 thread on core 0, then 2 threads:"
+    taskset -c 0 "$bench" speed data="$(data 4900)" steps=10000 warm=1000 profile=1 | sed -n 's/^# phases /   /p'
+    "$bench" speed data="$(data 4900)" steps=10000 warm=1000 threads=2 profile=1 | sed -n 's/^# phases /   /p'
     summary+=("machine core0=$c0 core1=$c1 together=[$both] ceiling_2t=$ceil $sync")
+    summary+=("threads n=4900 2t/faster_core median=$mf 2t/mean_core median=$mm rounds=$rounds")
 fi
 
 if has speed; then
@@ -219,39 +246,48 @@ if has daemon; then
     say "== the daemon path: N=4900 through rheod, one client subscribed to every step's stress"
     f=$(data 4900)
     sock=$work/rheod.sock
-    "$daemon" --socket "$sock" --data-dir "$work" --log "$work/rheod.log" &
-    dpid=$!
-    for q in $(seq 50); do
-        [ -S "$sock" ] && break
-        sleep 0.1
-    done
-    declare -A best=([core]=0 [0]=0 [1]=0 [100]=0)
-    ratios=() # per round: daemon with every=1 over the bare core of the same round
-    for ((q = 0; q < reps; q++)); do # interleaved, so that all see the same machine
-        r=$(rheod_rate 4900 20000 2000 1 1)
-        say "   bare core: rate=$r"
+    # Each round on one processor C (alternating when there are two): the bare core pinned
+    # to C, the daemon's simulation kept on C (--sim-cpus), the client on the other one;
+    # the daemon's loop thread goes where the scheduler puts it.  The two processors of a
+    # VM differ in speed by up to 40% from one minute to the next, so a run that lands on
+    # the other one says nothing about the daemon.
+    ncpu=$(nproc)
+    pin() { if [ "$ncpu" -ge 2 ] && command -v taskset >/dev/null; then taskset -c "$1" "${@:2}"; else "${@:2}"; fi; }
+    declare -A best=([core]=0 [0]=0 [1]=0 [100]=0) ratios=([0]="" [1]="" [100]="")
+    for ((q = 0; q < rounds; q++)); do # interleaved, so that all see the same machine
+        c=0 o=0
+        [ "$ncpu" -ge 2 ] && c=$((q % 2)) o=$((1 - q % 2))
+        simcpu=()
+        [ "$ncpu" -ge 2 ] && simcpu=(--sim-cpus "$c")
+        "$daemon" --socket "$sock" --data-dir "$work" --log "$work/rheod.log" "${simcpu[@]}" &
+        dpid=$!
+        for w in $(seq 50); do
+            [ -S "$sock" ] && break
+            sleep 0.1
+        done
+        r=$(pin "$c" "$bench" speed data="$f" steps=20000 warm=2000 | sed -n 's/.* rate=\([^ ]*\) .*/\1/p')
+        say "   round $q, processor $c: bare core: rate=$r"
         rc=$r
         best[core]=$(awk -v a="$r" -v b="${best[core]}" 'BEGIN { print (a > b ? a : b) }')
         for every in 0 1 100; do # 0: nobody subscribed
-            d=$(python3 "$here/daemon_run.py" "$sock" "$f" warm=2000 steps=20000 every=$every)
+            d=$(pin "$o" python3 "$here/daemon_run.py" "$sock" "$f" warm=2000 steps=20000 every=$every)
             say "   daemon, stress every=$every: $d"
             r=$(sed -n 's/.* rate=\([^ ]*\) .*/\1/p' <<<"$d")
             best[$every]=$(awk -v a="$r" -v b="${best[$every]}" 'BEGIN { print (a > b ? a : b) }')
-            [ "$every" = 1 ] && ratios+=("$(awk -v a="$r" -v b="$rc" 'BEGIN { printf "%.3f", a / b }')")
+            ratios[$every]+="$(awk -v a="$r" -v b="$rc" 'BEGIN { printf "%.3f", a / b }') "
         done
+        kill "$dpid" 2>/dev/null || true
+        wait "$dpid" 2>/dev/null || true
     done
-    med=$(printf '%s\n' "${ratios[@]}" | sort -g | awk '{ v[NR] = $1 } END {
-        printf "%.3f", NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }')
-    say "daemon with stress every=1 over the bare core, round by round: ${ratios[*]} (median $med)"
-    kill "$dpid" 2>/dev/null || true
-    wait "$dpid" 2>/dev/null || true
-    line="bare core ${best[core]}"
+    line="" # the median of the rounds' ratios: each round's runs saw the same minute
     for every in 0 1 100; do
-        ov=$(awk -v d="${best[$every]}" -v c="${best[core]}" 'BEGIN { printf "%.1f", 100 * (c - d) / c }')
-        line+="; daemon with stress every=$every: ${best[$every]} ($ov% slower)"
+        # shellcheck disable=SC2086 # the ratios are words
+        med=$(median ${ratios[$every]}) rg=$(range ${ratios[$every]})
+        say "daemon with stress every=$every over the bare core, round by round: ${ratios[$every]}(median $med, range $rg)"
+        line+="every=$every: median $med of the bare core (rounds $rg); "
     done
-    say "best of $reps: $line"
-    summary+=("daemon $line; every=1/core median of rounds $med")
+    say "daemon over the bare core ($rounds rounds): $line"
+    summary+=("daemon $line best bare core ${best[core]}, best every=1 ${best[1]}")
 fi
 
 if has dt; then

@@ -1,12 +1,14 @@
 /* rheod: the virtual rheometer daemon.
  *
- *   rheod --socket PATH [--data-dir DIR] [--tcp 127.0.0.1:PORT] [--threads N] [--log FILE]
+ *   rheod --socket PATH [--data-dir DIR] [--tcp 127.0.0.1:PORT] [--threads N]
+ *         [--sim-cpus LIST] [--log FILE]
  *
  * Two threads: this one runs the libuv loop (server.c: sockets, clients, framing, write
  * queues, signals); the simulation thread (engine.c) owns the sample and executes every
  * command between two steps.  They talk through queue.h.  docs/protocol.md is the wire
  * protocol.  Exit status: 0 after SIGINT/SIGTERM/`shutdown`, 1 when the environment is in
  * the way (socket in use, cannot bind), 2 for a bad command line. */
+#define _GNU_SOURCE /* sched_setaffinity, cpu_set_t */
 #include <errno.h>
 #include <getopt.h>
 #include <limits.h>
@@ -19,6 +21,7 @@
 #include <gsl/gsl_errno.h>
 #include <uv.h>
 
+#include "affinity.h"
 #include "engine.h"
 #include "listen.h"
 #include "log.h"
@@ -32,11 +35,13 @@
 static void usage(FILE *fp)
 {
     fprintf(fp, "usage: rheod --socket PATH [--data-dir DIR] [--tcp HOST:PORT] [--threads N]\n"
-                "             [--log FILE]\n"
+                "             [--sim-cpus LIST] [--log FILE]\n"
                 "  --socket PATH    Unix socket to listen on (created mode 0600)\n"
                 "  --data-dir DIR   where files are read and written (default: .; created)\n"
                 "  --tcp HOST:PORT  also listen on TCP; HOST must be a loopback address\n"
                 "  --threads N      threads of the force loop (default 1)\n"
+                "  --sim-cpus LIST  run the simulation on these processors only (e.g. 1 or\n"
+                "                   0-1; default: wherever the scheduler puts it)\n"
                 "  --log FILE       append the log to FILE (default: stderr)\n"
                 "The protocol is in docs/protocol.md; try `echo help | nc -U PATH`.\n");
 }
@@ -65,9 +70,11 @@ int main(int argc, char **argv)
         {"socket", required_argument, NULL, 's'}, {"data-dir", required_argument, NULL, 'd'},
         {"tcp", required_argument, NULL, 't'},    {"threads", required_argument, NULL, 'j'},
         {"log", required_argument, NULL, 'l'},    {"help", no_argument, NULL, 'h'},
-        {"version", no_argument, NULL, 'V'},      {NULL, 0, NULL, 0},
+        {"version", no_argument, NULL, 'V'},      {"sim-cpus", required_argument, NULL, 'c'},
+        {NULL, 0, NULL, 0},
     };
     const char *socket_path = NULL, *data_dir = ".", *tcp = NULL, *log_path = NULL;
+    const char *sim_cpus = NULL;
     long threads = 1;
     int ch;
     /* GSL aborts on an internal error by default; rheod checks every return instead */
@@ -96,6 +103,9 @@ int main(int argc, char **argv)
         case 'l':
             log_path = optarg;
             break;
+        case 'c':
+            sim_cpus = optarg;
+            break;
         case 'h':
             usage(stdout);
             return 0;
@@ -116,6 +126,12 @@ int main(int argc, char **argv)
     char why[512];
     struct sockaddr_storage tcp_addr;
     if (tcp && rhd_tcp_parse(tcp, &tcp_addr, why, sizeof why)) {
+        fprintf(stderr, "rheod: %s\n", why);
+        return RHD_EXIT_USAGE;
+    }
+    cpu_set_t loop_cpus, sim_set;
+    if (sched_getaffinity(0, sizeof loop_cpus, &loop_cpus) < 0) CPU_ZERO(&loop_cpus);
+    if (sim_cpus && rhd_cpus_parse(sim_cpus, &sim_set, why, sizeof why) < 0) {
         fprintf(stderr, "rheod: %s\n", why);
         return RHD_EXIT_USAGE;
     }
@@ -147,6 +163,13 @@ int main(int argc, char **argv)
         rhd_log("cannot create the queues");
         goto out_loop;
     }
+    /* the simulation's threads (the team, made in engine_init, and the simulation thread)
+     * inherit this thread's processors: set them for the while, then give the loop back
+     * its own */
+    if (sim_cpus && sched_setaffinity(0, sizeof sim_set, &sim_set) < 0) {
+        rhd_log("cannot keep the simulation on processors %s: %s", sim_cpus, strerror(errno));
+        goto out_queues;
+    }
     if (rhd_engine_init(&engine, &q, &cfg, why, sizeof why) < 0) {
         rhd_log("cannot create the sample: %s", why);
         goto out_queues;
@@ -167,8 +190,10 @@ int main(int argc, char **argv)
         goto out_engine;
     }
     rhd_server_engine_started(srv, &thread);
-    rhd_log("rheod %s ready (pid %ld, data dir %s, %d thread(s))", RHEOD_VERSION, (long)getpid(),
-            data_abs, cfg.threads);
+    if (sim_cpus && CPU_COUNT(&loop_cpus) > 0) sched_setaffinity(0, sizeof loop_cpus, &loop_cpus);
+    rhd_log("rheod %s ready (pid %ld, data dir %s, %d thread(s)%s%s)", RHEOD_VERSION,
+            (long)getpid(), data_abs, cfg.threads, sim_cpus ? ", simulation on processors " : "",
+            sim_cpus ? sim_cpus : "");
     uv_run(&loop, UV_RUN_DEFAULT);
     rhd_log("rheod exits");
     status = 0;

@@ -19,6 +19,15 @@ dl_check "no --socket: says so" grep -q -- "--socket PATH is required" "$DL_TMP/
 dl_check "unknown option: exit 2" test "$(rheod_exit --socket "$DL_SOCK" --frobnicate)" = 2
 dl_check "--threads 0: exit 2" test "$(rheod_exit --socket "$DL_SOCK" --threads 0)" = 2
 dl_check "--threads x: exit 2" test "$(rheod_exit --socket "$DL_SOCK" --threads x)" = 2
+dl_check "--sim-cpus 99999: exit 2" test "$(rheod_exit --socket "$DL_SOCK" --sim-cpus 99999)" = 2
+dl_check "--sim-cpus 99999: says so" grep -q "processor" "$DL_TMP/err"
+mine=$(sed -n 's/^Cpus_allowed_list:[[:space:]]*//p' /proc/self/status)
+beyond=$(($(nproc --all) + 1))
+dl_check "--sim-cpus $beyond (not on this machine): exit 2" \
+    test "$(rheod_exit --socket "$DL_SOCK" --sim-cpus "$beyond")" = 2
+for bad in x 1- 1,,2 3-1 -1; do
+    dl_check "--sim-cpus '$bad' malformed: exit 2" test "$(rheod_exit --socket "$DL_SOCK" --sim-cpus "$bad")" = 2
+done
 dl_check "--help: exit 0 with usage" test "$(rheod_exit --help)" = 0
 dl_check "--help prints the usage" grep -q "usage: rheod --socket PATH" "$DL_TMP/out"
 long=$DL_TMP/$(head -c 120 /dev/zero | tr '\0' s)
@@ -104,7 +113,13 @@ dl_start
 } 2>/dev/null
 DL_PID=
 dl_check "after SIGKILL the socket file is left" test -S "$DL_SOCK"
-dl_check "a new daemon replaces the stale socket" dl_start
+cpu=${mine%%[,-]*} # the first processor this test may use
+dl_check "a new daemon replaces the stale socket (--sim-cpus $cpu)" dl_start --sim-cpus "$cpu"
+aff=$(for t in /proc/"$DL_PID"/task/*; do sed -n 's/^Cpus_allowed_list:[[:space:]]*//p' "$t/status"; done)
+dl_check "--sim-cpus $cpu: the simulation thread runs on processor $cpu only" \
+    grep -qx "$cpu" <<<"$aff"
+dl_check "--sim-cpus $cpu: the loop thread keeps the processors it had ($mine)" \
+    test "$(sed -n 's/^Cpus_allowed_list:[[:space:]]*//p' /proc/"$DL_PID"/status)" = "$mine"
 dl_check "the log says the stale socket was removed" grep -q "removed the stale socket" "$DL_TMP/daemon.log"
 dl_check "the log is appended, not truncated (two starts)" test "$(grep -c " ready (pid" "$DL_TMP/daemon.log")" -ge 3
 
