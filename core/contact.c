@@ -347,17 +347,28 @@ static inline __attribute__((always_inline)) void pair_range(const kctx *c, conv
                                                              int friction, int parts, long k0,
                                                              long k1, acc_t *a)
 {
-    cand_t cand;
-    long opened[RH_CHUNK];
+    /* The chunk's buffers at a fixed place in a page, whatever the caller's stack depth:
+     * the same loop ran 5-8% faster or slower in the daemon's simulation thread than in
+     * rheod-bench, and with the daemon's stack moved by a few hundred bytes, as the
+     * buffers' page offsets met the particle and pair arrays' (a load that follows a
+     * store to the same offset in another page waits for it: 4K aliasing).  Aligned, the
+     * daemon runs as fast as the bare core (docs/performance.md). */
+    struct {
+        _Alignas(4096) char pad[1024];
+        cand_t cand;
+        long opened[RH_CHUNK];
+    } scr;
+    cand_t *cand = &scr.cand;
+    long *opened = scr.opened;
     for (long c0 = k0; c0 < k1; c0 += RH_CHUNK) {
         const long c1 = c0 + RH_CHUNK < k1 ? c0 + RH_CHUNK : k1;
         int no;
-        const int nb = find_contacts(c, friction, c0, c1, &cand, opened, &no);
+        const int nb = find_contacts(c, friction, c0, c1, cand, opened, &no);
         if (friction) {
             if (no) a->dfric += open_springs(c, cv, opened, no);
-            frictional_contacts(c, cv, parts, &cand, nb, a);
+            frictional_contacts(c, cv, parts, cand, nb, a);
         } else {
-            normal_contacts(c, cv, parts, &cand, nb, a);
+            normal_contacts(c, cv, parts, cand, nb, a);
         }
     }
 }
