@@ -247,8 +247,8 @@ if has daemon; then
     f=$(data 4900)
     sock=$work/rheod.sock
     # Each round on one processor C (alternating when there are two): the bare core pinned
-    # to C, the daemon's simulation kept on C (--sim-cpus), the client on the other one;
-    # the daemon's loop thread goes where the scheduler puts it.  The two processors of a
+    # to C, the daemon's simulation kept on C (--sim-cpus; its loop thread then runs on
+    # the other processor), the client on the other one too.  The two processors of a
     # VM differ in speed by up to 40% from one minute to the next, so a run that lands on
     # the other one says nothing about the daemon.
     ncpu=$(nproc)
@@ -265,16 +265,26 @@ if has daemon; then
             [ -S "$sock" ] && break
             sleep 0.1
         done
-        r=$(pin "$c" "$bench" speed data="$f" steps=20000 warm=2000 | sed -n 's/.* rate=\([^ ]*\) .*/\1/p')
-        say "   round $q, processor $c: bare core: rate=$r"
-        rc=$r
-        best[core]=$(awk -v a="$r" -v b="${best[core]}" 'BEGIN { print (a > b ? a : b) }')
-        for every in 0 1 100; do # 0: nobody subscribed
-            d=$(pin "$o" python3 "$here/daemon_run.py" "$sock" "$f" warm=2000 steps=20000 every=$every)
-            say "   daemon, stress every=$every: $d"
-            r=$(sed -n 's/.* rate=\([^ ]*\) .*/\1/p' <<<"$d")
-            best[$every]=$(awk -v a="$r" -v b="${best[$every]}" 'BEGIN { print (a > b ? a : b) }')
-            ratios[$every]+="$(awk -v a="$r" -v b="$rc" 'BEGIN { printf "%.3f", a / b }') "
+        # the four runs forwards in even rounds, backwards in odd ones: a processor that
+        # slows down (or speeds up) during a round then biases no kind of run
+        order=(bare 0 1 100)
+        [ $((q % 2)) = 1 ] && order=(100 1 0 bare)
+        declare -A rate=()
+        for what in "${order[@]}"; do
+            if [ "$what" = bare ]; then
+                r=$(pin "$c" "$bench" speed data="$f" steps=20000 warm=2000 | sed -n 's/.* rate=\([^ ]*\) .*/\1/p')
+                say "   round $q, processor $c: bare core: rate=$r"
+                best[core]=$(awk -v a="$r" -v b="${best[core]}" 'BEGIN { print (a > b ? a : b) }')
+            else # 0: nobody subscribed
+                d=$(pin "$o" python3 "$here/daemon_run.py" "$sock" "$f" warm=2000 steps=20000 every=$what)
+                say "   round $q: daemon, stress every=$what: $d"
+                r=$(sed -n 's/.* rate=\([^ ]*\) .*/\1/p' <<<"$d")
+                best[$what]=$(awk -v a="$r" -v b="${best[$what]}" 'BEGIN { print (a > b ? a : b) }')
+            fi
+            rate[$what]=$r
+        done
+        for every in 0 1 100; do
+            ratios[$every]+="$(awk -v a="${rate[$every]}" -v b="${rate[bare]}" 'BEGIN { printf "%.3f", a / b }') "
         done
         kill "$dpid" 2>/dev/null || true
         wait "$dpid" 2>/dev/null || true

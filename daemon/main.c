@@ -41,7 +41,7 @@ static void usage(FILE *fp)
                 "  --tcp HOST:PORT  also listen on TCP; HOST must be a loopback address\n"
                 "  --threads N      threads of the force loop (default 1)\n"
                 "  --sim-cpus LIST  run the simulation on these processors only (e.g. 1 or\n"
-                "                   0-1; default: wherever the scheduler puts it)\n"
+                "                   0-1), the event loop on the others; default: no pinning\n"
                 "  --log FILE       append the log to FILE (default: stderr)\n"
                 "The protocol is in docs/protocol.md; try `echo help | nc -U PATH`.\n");
 }
@@ -190,7 +190,15 @@ int main(int argc, char **argv)
         goto out_engine;
     }
     rhd_server_engine_started(srv, &thread);
-    if (sim_cpus && CPU_COUNT(&loop_cpus) > 0) sched_setaffinity(0, sizeof loop_cpus, &loop_cpus);
+    if (sim_cpus && CPU_COUNT(&loop_cpus) > 0) {
+        /* the loop on the processors the simulation does not have, if there are any: woken
+         * by the simulation, it would otherwise often run on the simulation's processor and
+         * take its time there (formatting a subscriber's records) */
+        cpu_set_t rest;
+        CPU_XOR(&rest, &loop_cpus, &sim_set);
+        CPU_AND(&rest, &rest, &loop_cpus);
+        sched_setaffinity(0, sizeof loop_cpus, CPU_COUNT(&rest) > 0 ? &rest : &loop_cpus);
+    }
     rhd_log("rheod %s ready (pid %ld, data dir %s, %d thread(s)%s%s)", RHEOD_VERSION,
             (long)getpid(), data_abs, cfg.threads, sim_cpus ? ", simulation on processors " : "",
             sim_cpus ? sim_cpus : "");

@@ -118,8 +118,13 @@ dl_check "a new daemon replaces the stale socket (--sim-cpus $cpu)" dl_start --s
 aff=$(for t in /proc/"$DL_PID"/task/*; do sed -n 's/^Cpus_allowed_list:[[:space:]]*//p' "$t/status"; done)
 dl_check "--sim-cpus $cpu: the simulation thread runs on processor $cpu only" \
     grep -qx "$cpu" <<<"$aff"
-dl_check "--sim-cpus $cpu: the loop thread keeps the processors it had ($mine)" \
-    test "$(sed -n 's/^Cpus_allowed_list:[[:space:]]*//p' /proc/"$DL_PID"/status)" = "$mine"
+loop=$(sed -n 's/^Cpus_allowed_list:[[:space:]]*//p' /proc/"$DL_PID"/status)
+if [ "$mine" = "$cpu" ]; then # one processor only: the loop shares it
+    dl_check "--sim-cpus $cpu: the loop thread keeps the one processor ($loop)" test "$loop" = "$cpu"
+else
+    dl_check "--sim-cpus $cpu: the loop thread runs elsewhere ($loop of $mine)" \
+        test -n "$loop" -a "$loop" != "$mine" -a "$loop" != "$cpu"
+fi
 dl_check "the log says the stale socket was removed" grep -q "removed the stale socket" "$DL_TMP/daemon.log"
 dl_check "the log is appended, not truncated (two starts)" test "$(grep -c " ready (pid" "$DL_TMP/daemon.log")" -ge 3
 
