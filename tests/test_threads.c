@@ -9,11 +9,15 @@
  *     only slowly over a few hundred steps).
  *  3. The thread count can change between steps (1 -> 2 -> 1) without harm, and
  *     rh_sim_set_threads() reports what it set (at most the processors there are).
+ *  4. The phase profile (rh_sim_profile) counts the steps it saw, its phases add up to no
+ *     more than the steps' wall time, every thread spends time in the forces, and a
+ *     profiled run is the same bit for bit as one that is not.
  * Runs with 1 thread only, and says so, where OpenMP or a second processor is missing. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "sim.h"
 #include "state.h"
@@ -157,6 +161,51 @@ static void test_switch(int nt)
     rh_sim_free(a), rh_sim_free(b);
 }
 
+static double wall(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static void test_profile(int nt)
+{
+    rh_sim *a = make(1000, 1.0, NULL, 0.01), *b = make(1000, 1.0, NULL, 0.01);
+    rh_sim_set_threads(a, nt), rh_sim_set_threads(b, nt);
+    int ok = run(a, 20, NULL) == 0 && run(b, 20, NULL) == 0;
+    rh_sim_profile(a, 1);
+    const double t0 = wall();
+    ok = ok && run(a, 300, NULL) == 0;
+    const double elapsed = wall() - t0;
+    ok = ok && run(b, 300, NULL) == 0;
+    rh_profile pf;
+    rh_sim_profile_get(a, &pf);
+    double in0 = 0, neg = 0, force_min = INFINITY;
+    for (int t = 0; t < pf.threads && t < RH_PROF_THREADS; t++) {
+        double in = 0;
+        for (int k = 0; k < RH_PH_STEP; k++) {
+            in += pf.t[t][k];
+            neg = fmin(neg, pf.t[t][k]);
+        }
+        if (t == 0) in0 = in;
+        ok = ok && in <= pf.t[0][RH_PH_STEP] * (1 + 1e-9); /* inside the steps */
+        force_min = fmin(force_min, pf.t[t][RH_PH_FORCE]);
+    }
+    CHECK(ok && pf.steps == 300 && pf.threads == nt && neg == 0.0 && force_min > 0 &&
+              pf.t[0][RH_PH_STEP] <= elapsed && in0 > 0,
+          "profile, %d thread(s): 300 steps counted (%ld), each thread's phases within the "
+          "steps' %.3f s of %.3f s wall (thread 0's: %.3f s), forces > 0 on every thread",
+          nt, pf.steps, pf.t[0][RH_PH_STEP], elapsed, in0);
+    CHECK(identical(a, b), "a profiled run (%d thread(s)) is the same bit for bit as one that "
+                           "is not", nt);
+    rh_sim_profile(a, 0);
+    ok = run(a, 10, NULL) == 0;
+    rh_sim_profile_get(a, &pf);
+    CHECK(ok && pf.steps == 0 && pf.t[0][RH_PH_STEP] == 0.0,
+          "profile off: zeroed, and no step is counted");
+    rh_sim_free(a), rh_sim_free(b);
+}
+
 int main(void)
 {
     rh_sim *probe = make(100, 1.0, NULL, 0.0);
@@ -166,5 +215,7 @@ int main(void)
     test_reproducible(nt);
     if (nt > 1) test_round_off(nt);
     test_switch(nt);
+    test_profile(1);
+    if (nt > 1) test_profile(nt);
     return tu_finish("test_threads");
 }
