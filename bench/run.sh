@@ -30,7 +30,7 @@
 #   plot [docs/dt_error.png]  lammps [1] (0: rheod only)
 # Needs: a built tree (cmake --build build), python3; LAMMPS (`lmp`, Debian package lammps)
 # and Open MPI's mpirun are installed with apt-get when missing; gnuplot for the plot.
-# Takes about 10-15 minutes with the defaults on a 2-core machine.
+# Takes about 17 minutes with the defaults on a 2-core machine.
 set -euo pipefail
 { # parsed whole before it runs: editing the file during a run cannot derail the run
 

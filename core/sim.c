@@ -27,10 +27,9 @@ static void free_arrays(rh_sim *s)
     particle_arrays(s, d);
     for (int i = 0; i < RH_NARRAYS; i++) *d[i] = NULL;
     free(s->slab);
-    free(s->tfx);
     free(s->tag);
     free(s->perm);
-    s->slab = s->tfx = NULL;
+    s->slab = NULL;
     s->tag = s->perm = NULL;
     rh_nlist_free(&s->nl);
 }

@@ -97,8 +97,7 @@ struct rh_sim {
     char trouble[192];
     int rebuild_every;
     int nthreads;
-    double *tfx; /* per-thread force buffers (3 n per thread beyond the first) */
-    void *slab;  /* holds x .. tmp (core/sim.c) */
+    void *slab; /* holds x .. tmp (core/sim.c) */
     /* rh_sim_profile: each thread's phases on cache lines of its own */
     int prof_on;
     long prof_steps;
