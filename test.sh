@@ -47,9 +47,21 @@ if cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRHEOD_WERROR=ON 
         -DRHEOD_SANITIZE=thread >/dev/null &&
     cmake --build build-tsan -j"$jobs" --target test_threads test_checkpoint >build-tsan.log 2>&1; then
     for t in test_threads test_checkpoint; do
-        if TSAN_OPTIONS=halt_on_error=1 build-tsan/bin/$t >build-tsan/$t.log 2>&1; then
+        TSAN_OPTIONS=halt_on_error=1 build-tsan/bin/$t >build-tsan/$t.log 2>&1
+        rc=$?
+        # gcc 12's TSan cannot start on kernels with more address-space randomisation than
+        # it knows ("unexpected memory mapping"): the usual way round is to run it without
+        # randomisation; where even that is not allowed (some containers), say so
+        if [ $rc -ne 0 ] && grep -q "unexpected memory mapping" build-tsan/$t.log; then
+            setarch "$(uname -m)" -R env TSAN_OPTIONS=halt_on_error=1 build-tsan/bin/$t \
+                >build-tsan/$t.log 2>&1
+            rc=$?
+        fi
+        if [ $rc -eq 0 ]; then
             tail -n 1 build-tsan/$t.log
             passed=$((passed + 1))
+        elif grep -q "unexpected memory mapping" build-tsan/$t.log; then
+            echo "$t under ThreadSanitizer: not run (TSan cannot start on this kernel)"
         else
             tail -n 40 build-tsan/$t.log
             echo "$t under ThreadSanitizer: FAILED"
