@@ -160,6 +160,9 @@ median() { # numbers... -> their median
     printf '%s\n' "$@" | sort -g | awk '{ v[NR] = $1 } END {
         if (NR) printf "%.3f", NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'
 }
+pin() { # CPU cmd...: cmd on processor CPU (as it is where there are not two, or no taskset)
+    if [ "$(nproc)" -ge 2 ] && command -v taskset >/dev/null; then taskset -c "$1" "${@:2}"; else "${@:2}"; fi
+}
 range() { # numbers... -> "min..max"
     printf '%s\n' "$@" | sort -g | awk 'NR == 1 { a = $1 } { b = $1 } END { printf "%s..%s", a, b }'
 }
@@ -168,7 +171,7 @@ summary=()
 if has machine && [ "$(nproc)" -ge 2 ] && command -v taskset >/dev/null; then
     say ""
     say "== the machine: N=4900 on one thread pinned to each core, both at once, and 2 threads"
-    pinned() { taskset -c "$1" "$bench" speed data="$(data 4900)" steps=10000 warm=1000 | sed -n 's/.* rate=\([^ ]*\) .*/\1/p'; }
+    pinned() { pin "$1" "$bench" speed data="$(data 4900)" steps=10000 warm=1000 | sed -n 's/.* rate=\([^ ]*\) .*/\1/p'; }
     read -r c0 s0 <<<"$(best_of pinned 0)"
     read -r c1 s1 <<<"$(best_of pinned 1)"
     both=$( (pinned 0 >"$work/both0") & pinned 1; wait; cat "$work/both0")
@@ -189,7 +192,7 @@ if has machine && [ "$(nproc)" -ge 2 ] && command -v taskset >/dev/null; then
     mf=$(median "${fast[@]}") mm=$(median "${mean[@]}")
     say "2 threads over the faster core, round by round: ${fast[*]} (median $mf); over the mean of the cores: median $mm"
     say "where the time goes (us per step; bench/bench.c, profile=1), 1 thread on core 0, then 2 threads:"
-    taskset -c 0 "$bench" speed data="$(data 4900)" steps=10000 warm=1000 profile=1 | sed -n 's/^# phases /   /p'
+    pin 0 "$bench" speed data="$(data 4900)" steps=10000 warm=1000 profile=1 | sed -n 's/^# phases /   /p'
     "$bench" speed data="$(data 4900)" steps=10000 warm=1000 threads=2 profile=1 | sed -n 's/^# phases /   /p'
     summary+=("machine core0=$c0 core1=$c1 together=[$both] ceiling_2t=$ceil $sync")
     summary+=("threads n=4900 2t/faster_core median=$mf 2t/mean_core median=$mm rounds=$rounds")
@@ -252,7 +255,6 @@ if has daemon; then
     # VM differ in speed by up to 40% from one minute to the next, so a run that lands on
     # the other one says nothing about the daemon.
     ncpu=$(nproc)
-    pin() { if [ "$ncpu" -ge 2 ] && command -v taskset >/dev/null; then taskset -c "$1" "${@:2}"; else "${@:2}"; fi; }
     declare -A best=([core]=0 [0]=0 [1]=0 [100]=0) ratios=([0]="" [1]="" [100]="")
     for ((q = 0; q < rounds; q++)); do # interleaved, so that all see the same machine
         c=0 o=0

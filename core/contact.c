@@ -476,25 +476,20 @@ void rh_contact_finish(rh_sim *s, const rh_cacc *part, int nth)
     finish(s, &a);
 }
 
-void rh_contact_sum(rh_sim *s, int nth, long i0, long i1)
+void rh_contact_sum(rh_sim *s, int q, int np)
 {
     const rh_nlist *nl = &s->nl;
-    const long n = s->n;
+    const long n = s->n, lo = rh_part_slot(n, q, np), hi = rh_part_slot(n, q + 1, np);
     double *restrict fx = s->fx, *restrict fy = s->fy, *restrict tq = s->tq;
-    for (int q = 0; q < nth; q++) { /* the parts' slots within i0..i1 */
-        const long lo = rh_part_slot(n, q, nth), hi = rh_part_slot(n, q + 1, nth);
-        const long a0 = lo > i0 ? lo : i0, a1 = hi < i1 ? hi : i1;
-        if (a0 >= a1) continue;
-        for (int u = 0; u < nth; u++) { /* the others' partners there, in part order */
-            if (u == q) continue;
-            const unsigned char *blk = nl->blk + (size_t)u * (size_t)nl->nblk;
-            const double *restrict c = nl->tforce + (size_t)u * 3 * (size_t)n;
-            for (long b = a0 / RH_BLOCK; b * RH_BLOCK < a1; b++) {
-                if (!blk[b]) continue;
-                const long e0 = b * RH_BLOCK > a0 ? b * RH_BLOCK : a0;
-                const long e1 = (b + 1) * RH_BLOCK < a1 ? (b + 1) * RH_BLOCK : a1;
-                for (long i = e0; i < e1; i++) fx[i] += c[i], fy[i] += c[n + i], tq[i] += c[2 * n + i];
-            }
+    for (int u = 0; u < np; u++) { /* the others' partners on q's slots, in part order */
+        if (u == q) continue;
+        const unsigned char *blk = nl->blk + (size_t)u * (size_t)nl->nblk;
+        const double *restrict c = nl->tforce + (size_t)u * 3 * (size_t)n;
+        for (long b = lo / RH_BLOCK; b * RH_BLOCK < hi; b++) {
+            if (!blk[b]) continue;
+            const long e0 = b * RH_BLOCK > lo ? b * RH_BLOCK : lo;
+            const long e1 = (b + 1) * RH_BLOCK < hi ? (b + 1) * RH_BLOCK : hi;
+            for (long i = e0; i < e1; i++) fx[i] += c[i], fy[i] += c[n + i], tq[i] += c[2 * n + i];
         }
     }
 }
@@ -511,11 +506,10 @@ static void forces_work(void *arg, int t, int nth)
 {
     forces_job *j = arg;
     const rh_nlist *nl = &j->s->nl;
-    const long n = j->s->n;
     const int np = nl->nparts, q0 = nl->part_bnd[t], q1 = nl->part_bnd[t + 1];
     for (int q = q0; q < q1; q++) rh_contact_part(j->s, q, np, j->dth, &j->part[q]);
     rh_team_barrier(nl->team);
-    rh_contact_sum(j->s, np, rh_part_slot(n, q0, np), rh_part_slot(n, q1, np));
+    for (int q = q0; q < q1; q++) rh_contact_sum(j->s, q, np);
 }
 
 static void contact_forces(rh_sim *s, double dth)

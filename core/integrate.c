@@ -230,10 +230,7 @@ typedef struct {
 
 static due_in due_before(const rh_sim *s)
 {
-    const rh_nlist *nl = &s->nl;
-    return (due_in){{s->rebuild_every, nl->nbuild, nl->strain_since, nl->rlist, s->p.r_large},
-                    nl->own_ok,
-                    s->p.skin * s->p.skin};
+    return (due_in){rh_nlist_due_now(s), s->nl.own_ok, s->p.skin * s->p.skin};
 }
 
 /* Whether the step needs that bookkeeping, on one thread: a wrap, a jump to report, a list
@@ -304,7 +301,6 @@ static void step_work(void *arg, int t, int nth)
     const int np = nl->nparts, q0 = nl->part_bnd[t], q1 = nl->part_bnd[t + 1];
     double *ph = s->prof_on && t < RH_PROF_THREADS ? s->prof[t].t : NULL;
     double busy = 0, t0 = now(), c0 = t0;
-    (void)nth;
     for (int q = q0; q < q1; q++)
         kick_drift_range(s, rh_part_slot(n, q, np), rh_part_slot(n, q + 1, np), &j->dr[q]);
     busy += now() - t0;
@@ -331,7 +327,7 @@ static void step_work(void *arg, int t, int nth)
     t0 = now();
     for (int q = q0; q < q1; q++) { /* the parts' buffers summed, then the kick */
         const long i0 = rh_part_slot(n, q, np), i1 = rh_part_slot(n, q + 1, np);
-        rh_contact_sum(s, np, i0, i1);
+        rh_contact_sum(s, q, np);
         drag_kick_range(s, i0, i1, &j->kn[q]);
     }
     nl->busy[8 * t] += busy + now() - t0;

@@ -73,14 +73,14 @@ int rh_nlist_history_enable(rh_sim *s, int on)
 
 int rh_nlist_needs_build(const rh_sim *s)
 {
-    return rh_nlist_needs_build_at(s, s->nl.dmax2);
+    const rh_build_due b = rh_nlist_due_now(s);
+    return rh_nlist_due(&b, s->nl.dmax2);
 }
 
-int rh_nlist_needs_build_at(const rh_sim *s, double dmax2)
+rh_build_due rh_nlist_due_now(const rh_sim *s)
 {
     const rh_nlist *nl = &s->nl;
-    const rh_build_due b = {s->rebuild_every, nl->nbuild, nl->strain_since, nl->rlist, s->p.r_large};
-    return rh_nlist_due(&b, dmax2);
+    return (rh_build_due){s->rebuild_every, nl->nbuild, nl->strain_since, nl->rlist, s->p.r_large};
 }
 
 int rh_nlist_due(const rh_build_due *b, double dmax2)

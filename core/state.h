@@ -113,15 +113,15 @@ int rh_nlist_alloc(rh_sim *s);
 void rh_nlist_free(rh_nlist *nl);
 int rh_nlist_build(rh_sim *s); /* sorts particles by cell, rebuilds, carries history */
 int rh_nlist_needs_build(const rh_sim *s);
-/* the same with dmax2 for nl.dmax2 */
-int rh_nlist_needs_build_at(const rh_sim *s, double dmax2);
-/* the same from a copy of what it reads: the threads of a step decide it each on its own
- * from a copy made before the step, which the rebuild then changes at will */
+/* the same from a copy of what it reads (rh_nlist_due_now) and the largest displacement:
+ * the threads of a step decide it each on its own from a copy made before the step, which
+ * the rebuild then changes at will */
 typedef struct {
     int every;
     long nbuild;
     double strain_since, rlist, r_large;
 } rh_build_due;
+rh_build_due rh_nlist_due_now(const rh_sim *s);
 int rh_nlist_due(const rh_build_due *b, double dmax2);
 int rh_nlist_history_enable(rh_sim *s, int on);
 int rh_nlist_owners(rh_sim *s);              /* derives own[] when !own_ok */
@@ -168,8 +168,8 @@ typedef struct rh_cacc {
 int rh_contact_threads(const rh_sim *s); /* threads of the step now: 1 or nl.nscr */
 void rh_contact_part(rh_sim *s, int q, int np, double dth, rh_cacc *acc);
 void rh_contact_finish(rh_sim *s, const rh_cacc *acc, int np);
-/* fx/fy/tq of slots i0..i1: the np > 1 other parts' buffers added, in part order. */
-void rh_contact_sum(rh_sim *s, int np, long i0, long i1);
+/* fx/fy/tq on the slots of part q of np > 1: the other parts' buffers added, in part order. */
+void rh_contact_sum(rh_sim *s, int q, int np);
 /* The same at a state set from outside (prepare, set-phi, a given configuration): the
  * springs are taken as they are, without a step's increment (as LAMMPS's setup). */
 void rh_contact_forces_setup(rh_sim *s);

@@ -10,16 +10,10 @@
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <string.h>
 
-int rhd_cpus_parse(const char *list, cpu_set_t *set, char *why, size_t whylen)
+int rhd_cpus_parse(const char *list, const cpu_set_t *allowed, cpu_set_t *set, char *why,
+                   size_t whylen)
 {
-    cpu_set_t allowed;
-    if (sched_getaffinity(0, sizeof allowed, &allowed) < 0) {
-        snprintf(why, whylen, "cannot read the processors this process may use: %s",
-                 strerror(errno));
-        return -1;
-    }
     CPU_ZERO(set);
     const char *p = list;
     for (;;) {
@@ -33,7 +27,7 @@ int rhd_cpus_parse(const char *list, cpu_set_t *set, char *why, size_t whylen)
             if (end == p || errno || b < a || b >= CPU_SETSIZE) goto bad;
         }
         for (long c = a; c <= b; c++) {
-            if (!CPU_ISSET((int)c, &allowed)) {
+            if (!CPU_ISSET((int)c, allowed)) {
                 snprintf(why, whylen, "--sim-cpus: processor %ld is not one this process may use",
                          c);
                 return -1;

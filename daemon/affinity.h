@@ -5,8 +5,9 @@
 #include <sched.h> /* cpu_set_t: the file that includes this defines _GNU_SOURCE first */
 #include <stddef.h>
 
-/* A list like "1" or "0,2-3" into *set; each processor must be one this process may run
- * on now.  0, or -1 with the reason in why. */
-int rhd_cpus_parse(const char *list, cpu_set_t *set, char *why, size_t whylen);
+/* A list like "1" or "0,2-3" into *set; each processor must be in *allowed (the ones this
+ * process may run on: sched_getaffinity).  0, or -1 with the reason in why. */
+int rhd_cpus_parse(const char *list, const cpu_set_t *allowed, cpu_set_t *set, char *why,
+                   size_t whylen);
 
 #endif

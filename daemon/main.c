@@ -131,7 +131,7 @@ int main(int argc, char **argv)
     }
     cpu_set_t loop_cpus, sim_set;
     if (sched_getaffinity(0, sizeof loop_cpus, &loop_cpus) < 0) CPU_ZERO(&loop_cpus);
-    if (sim_cpus && rhd_cpus_parse(sim_cpus, &sim_set, why, sizeof why) < 0) {
+    if (sim_cpus && rhd_cpus_parse(sim_cpus, &loop_cpus, &sim_set, why, sizeof why) < 0) {
         fprintf(stderr, "rheod: %s\n", why);
         return RHD_EXIT_USAGE;
     }
