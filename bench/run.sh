@@ -180,22 +180,29 @@ if has machine && [ "$(nproc)" -ge 2 ] && command -v taskset >/dev/null; then
     sync=$("$bench" sync threads=2 steps=100000)
     say "core 0: $c0 (+-$s0%); core 1: $c1 (+-$s1%); both at once (core 1, core 0): $both"
     say "ceiling of a two-thread speed-up over the faster core: $ceil; team sync: $sync"
-    # round by round: each core alone, then 2 threads, so that all three see the same minute
-    fast=() mean=()
+    # round by round: each core alone, then 2 threads, so that all three see the same minute;
+    # and what a cache line crossing between the cores costs in that minute (line_ns): the
+    # border rows of a two-thread step cross twice a step, and on a VM that price moves by
+    # a factor of 3-10 as the hypervisor moves the processors (docs/performance.md)
+    fast=() mean=() lines=()
     for ((q = 0; q < rounds; q++)); do
         a=$(pinned 0) b=$(pinned 1)
+        l1=$("$bench" sync threads=2 steps=20000 | sed -n 's/.* line_ns=\([^ ]*\) .*/\1/p')
         c=$(rheod_rate 4900 10000 1000 2 1)
+        l2=$("$bench" sync threads=2 steps=20000 | sed -n 's/.* line_ns=\([^ ]*\) .*/\1/p')
         fast+=("$(awk -v a="$a" -v b="$b" -v c="$c" 'BEGIN { printf "%.3f", c / (a > b ? a : b) }')")
         mean+=("$(awk -v a="$a" -v b="$b" -v c="$c" 'BEGIN { printf "%.3f", 2 * c / (a + b) }')")
-        say "   round $q: core 0 $a, core 1 $b, 2 threads $c"
+        lines+=("$l1" "$l2")
+        say "   round $q: core 0 $a, core 1 $b, 2 threads $c (2t/faster ${fast[-1]}); line_ns before/after the 2 threads: $l1 $l2"
     done
     mf=$(median "${fast[@]}") mm=$(median "${mean[@]}")
-    say "2 threads over the faster core, round by round: ${fast[*]} (median $mf); over the mean of the cores: median $mm"
+    ml=$(median "${lines[@]}")
+    say "2 threads over the faster core, round by round: ${fast[*]} (median $mf); over the mean of the cores: median $mm; line_ns median $ml (range $(range "${lines[@]}"))"
     say "where the time goes (us per step; bench/bench.c, profile=1), 1 thread on core 0, then 2 threads:"
     pin 0 "$bench" speed data="$(data 4900)" steps=10000 warm=1000 profile=1 | sed -n 's/^# phases /   /p'
     "$bench" speed data="$(data 4900)" steps=10000 warm=1000 threads=2 profile=1 | sed -n 's/^# phases /   /p'
     summary+=("machine core0=$c0 core1=$c1 together=[$both] ceiling_2t=$ceil $sync")
-    summary+=("threads n=4900 2t/faster_core median=$mf 2t/mean_core median=$mm rounds=$rounds")
+    summary+=("threads n=4900 2t/faster_core median=$mf 2t/mean_core median=$mm rounds=$rounds line_ns_median=$ml")
 fi
 
 if has speed; then
