@@ -47,10 +47,11 @@
  *       `steps`.  A step on the team meets three times (four with a rebuild or a wrap:
  *       docs/performance.md).  line_ns: what one cache line costs that thread 0 writes
  *       and thread 1 then reads (128 lines, about as many as the border rows of a
- *       two-thread step at N=4900 hold, each written and read once per round; the best of
- *       5 rounds of steps/10, less the best of the same loop without the lines, which is
- *       its two barriers): the price of the lines that cross between the cores every
- *       step, which on a VM moves with where the hypervisor puts its processors.
+ *       two-thread step at N=4900 hold, each written and read once in each of `steps`
+ *       rounds, between two barriers; the best of 5, less those two barriers, which the
+ *       same loop without the lines prices): the price of the lines that cross between
+ *       the cores every step, which on a VM moves with where the hypervisor puts its
+ *       processors.
  *
  * Every other key=value goes to rh_sim_set_param (n, phi, mu, skin, dt, ...).  Exit status
  * 0, 1 on a usage error, 2 when the core refused or failed. */
@@ -489,15 +490,6 @@ static int cmd_stability(const opts_t *o, rh_params p)
     return 0;
 }
 
-static void sync_barriers(void *arg, int tid, int nth)
-{
-    (void)tid, (void)nth;
-    void **a = arg;
-    rh_team *t = a[0];
-    const long n = *(const long *)a[1];
-    for (long i = 0; i < n; i++) rh_team_barrier(t);
-}
-
 static void sync_nothing(void *arg, int tid, int nth)
 {
     (void)arg, (void)tid, (void)nth;
@@ -505,7 +497,7 @@ static void sync_nothing(void *arg, int tid, int nth)
 
 /* Thread 0 writes `lines` cache lines, thread 1 reads them, n times (the lines of the
  * border rows in a step: written by their owner in its drift, read by the other in its
- * forces); with lines = 0 the same loop prices its two barriers. */
+ * forces); with lines = 0 it prices two barriers. */
 #define RH_XLINES 128
 static void sync_lines(void *arg, int tid, int nth)
 {
@@ -533,35 +525,30 @@ static int cmd_sync(const opts_t *o)
     int rc = rh_team_new(&t, nth);
     if (rc < 0) return snprintf(why, sizeof why, "no team of %d threads", nth), fail(rc, "sync");
     long n = o->steps;
-    double best_b = INFINITY, best_r = INFINITY, best_l = INFINITY, best_l0 = INFINITY;
+    double best_b = INFINITY, best_r = INFINITY, best_l = INFINITY;
     double *buf = aligned_alloc(64, 8 * (RH_XLINES + 1) * sizeof *buf);
     if (!buf) return rh_team_free(t), fail(RH_ENOMEM, "sync");
     memset(buf, 0, 8 * (RH_XLINES + 1) * sizeof *buf);
-    long nl = n / 10 > 0 ? n / 10 : 1;
     for (int round = 0; round < 5; round++) {
-        void *arg[2] = {t, &n};
-        double t0 = now(CLOCK_MONOTONIC);
-        rh_team_run(t, sync_barriers, arg);
-        double tb = (now(CLOCK_MONOTONIC) - t0) / (double)n;
-        t0 = now(CLOCK_MONOTONIC);
-        for (long i = 0; i < n; i++) rh_team_run(t, sync_nothing, NULL);
-        double tr = (now(CLOCK_MONOTONIC) - t0) / (double)n;
+        double per[2]; /* a round of the loop without lines (two barriers), with them */
         for (int with = 0; with < 2; with++) {
             int lines = with ? RH_XLINES : 0;
-            void *la[4] = {t, &nl, buf, &lines};
-            t0 = now(CLOCK_MONOTONIC);
-            rh_team_run(t, sync_lines, la);
-            const double tl = (now(CLOCK_MONOTONIC) - t0) / (double)nl;
-            double *best = with ? &best_l : &best_l0;
-            *best = tl < *best ? tl : *best;
+            void *arg[4] = {t, &n, buf, &lines};
+            const double t0 = now(CLOCK_MONOTONIC);
+            rh_team_run(t, sync_lines, arg);
+            per[with] = (now(CLOCK_MONOTONIC) - t0) / (double)n;
         }
-        best_b = tb < best_b ? tb : best_b;
+        const double t0 = now(CLOCK_MONOTONIC);
+        for (long i = 0; i < n; i++) rh_team_run(t, sync_nothing, NULL);
+        const double tr = (now(CLOCK_MONOTONIC) - t0) / (double)n;
+        best_b = per[0] / 2 < best_b ? per[0] / 2 : best_b;
+        best_l = per[1] < best_l ? per[1] : best_l;
         best_r = tr < best_r ? tr : best_r;
     }
     rh_team_free(t);
     free(buf);
     printf("threads=%d barrier_us=%.3f run_us=%.3f line_ns=%.1f rounds=5 each=%ld\n", nth,
-           1e6 * best_b, 1e6 * best_r, 1e9 * (best_l - best_l0) / RH_XLINES, n);
+           1e6 * best_b, 1e6 * best_r, 1e9 * (best_l - 2 * best_b) / RH_XLINES, n);
     return 0;
 }
 

@@ -184,12 +184,13 @@ if has machine && [ "$(nproc)" -ge 2 ] && command -v taskset >/dev/null; then
     # and what a cache line crossing between the cores costs in that minute (line_ns): the
     # border rows of a two-thread step cross twice a step, and on a VM that price moves by
     # a factor of 3-10 as the hypervisor moves the processors (docs/performance.md)
+    line_ns() { "$bench" sync threads=2 steps=20000 | sed -n 's/.* line_ns=\([^ ]*\) .*/\1/p'; }
     fast=() mean=() lines=()
     for ((q = 0; q < rounds; q++)); do
         a=$(pinned 0) b=$(pinned 1)
-        l1=$("$bench" sync threads=2 steps=20000 | sed -n 's/.* line_ns=\([^ ]*\) .*/\1/p')
+        l1=$(line_ns)
         c=$(rheod_rate 4900 10000 1000 2 1)
-        l2=$("$bench" sync threads=2 steps=20000 | sed -n 's/.* line_ns=\([^ ]*\) .*/\1/p')
+        l2=$(line_ns)
         fast+=("$(awk -v a="$a" -v b="$b" -v c="$c" 'BEGIN { printf "%.3f", c / (a > b ? a : b) }')")
         mean+=("$(awk -v a="$a" -v b="$b" -v c="$c" 'BEGIN { printf "%.3f", 2 * c / (a + b) }')")
         lines+=("$l1" "$l2")
