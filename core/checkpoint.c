@@ -577,8 +577,10 @@ static void validate(ck *c, const rh_sim *s)
         if (nl->start[i + 1] < nl->start[i]) BAD("nlist/start decreases at slot %ld", i);
     for (long i = 0; i < n; i++) {
         for (long k = nl->start[i]; k < nl->start[i + 1]; k++)
-            if (nl->nbr[k] == i || nl->nbr[k] < 0 || nl->nbr[k] >= n)
+            if (nl->nbr[k] < 0 || nl->nbr[k] >= n)
                 BAD("nlist/nbr[%ld]=%d out of range", k, (int)nl->nbr[k]);
+            else if (nl->nbr[k] == i)
+                BAD("nlist/nbr[%ld] pairs slot %ld with itself", k, i);
     }
     /* each pair once, whichever of its two slots owns it (neighbor.c) */
     unsigned long long *key = malloc((size_t)(nl->npairs ? nl->npairs : 1) * sizeof *key);

@@ -429,10 +429,10 @@ void rh_contact_part(rh_sim *s, int t, int nth, double dth, rh_cacc *acc)
         .kt_inv = p->kt > 0 ? 1.0 / p->kt : 0.0, .dth = dth,
         .mid = p->veval == RH_VEVAL_PREDICT ? 0.5 * dth : 0.0,
     };
-    const long k0 = nl->start[rh_part_slot(n, t, nth)], k1 = nl->start[rh_part_slot(n, t + 1, nth)];
+    const long lo = rh_part_slot(n, t, nth), hi = rh_part_slot(n, t + 1, nth);
+    const long k0 = nl->start[lo], k1 = nl->start[hi];
     /* the sums on this thread's stack: the acc[] of the threads share cache lines */
     acc_t mine = {0};
-    const long lo = rh_part_slot(n, t, nth), hi = rh_part_slot(n, t + 1, nth);
     c.fx = s->fx, c.fy = s->fy, c.tq = s->tq, c.lo = lo, c.hi = hi;
     memset(c.fx + lo, 0, (size_t)(hi - lo) * sizeof(double));
     memset(c.fy + lo, 0, (size_t)(hi - lo) * sizeof(double));

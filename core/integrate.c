@@ -207,14 +207,14 @@ RH_CLONES static void drag_kick_range(rh_sim *s, long i0, long i1, kin_t *out)
         drag_kick(s, i0, i1, 0, out);
 }
 
-/* The threads' displacement sums of the drift combined, in part order. */
-static drift_t drift_total(const drift_t *dr, int nth)
+/* The parts' displacement sums of the drift combined, in part order. */
+static drift_t drift_total(const drift_t *dr, int np)
 {
     drift_t d = dr[0];
-    for (int t = 1; t < nth; t++) {
-        d.dmax2 = dr[t].dmax2 > d.dmax2 ? dr[t].dmax2 : d.dmax2;
-        d.jump2 = dr[t].jump2 > d.jump2 ? dr[t].jump2 : d.jump2;
-        d.jsum += dr[t].jsum, d.outside += dr[t].outside;
+    for (int q = 1; q < np; q++) {
+        d.dmax2 = dr[q].dmax2 > d.dmax2 ? dr[q].dmax2 : d.dmax2;
+        d.jump2 = dr[q].jump2 > d.jump2 ? dr[q].jump2 : d.jump2;
+        d.jsum += dr[q].jsum, d.outside += dr[q].outside;
     }
     return d;
 }
