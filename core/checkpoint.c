@@ -33,13 +33,14 @@
 
 #include "error.h"
 #include "h5md.h"
+#include "isolate.h"
 #include "state.h"
 
 _Static_assert(sizeof(long) == 8, "long is stored as a 64-bit integer");
 /* The lists below name every field of rh_obs, rh_prog and rh_switch: a new field must be
  * added to them (and to docs/files.md) before this assertion is updated. */
 _Static_assert(sizeof(rh_obs) == 26 * 8, "rh_obs changed: update obs_fields in checkpoint.c");
-_Static_assert(sizeof(rh_prog) == 45 * 8, "rh_prog changed: update prog_fields in checkpoint.c");
+_Static_assert(sizeof(rh_prog) == 47 * 8, "rh_prog changed: update prog_fields in checkpoint.c");
 _Static_assert(sizeof(rh_switch) == 33 * 8, "rh_switch changed: update sw_fields in checkpoint.c");
 
 enum { CK_SAVE, CK_LOAD };
@@ -64,7 +65,12 @@ static void fail(ck *c, int code, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    if (c->mode == CK_SAVE)
+    /* what the system said, when a write below HDF5 failed: "No space left on device" */
+    int e = c->mode == CK_SAVE ? rh_h5__errno() : 0;
+    if (e)
+        snprintf(c->why, c->whylen, "cannot write checkpoint '%.200s': %s (%s)", c->path,
+                 strerror(e), msg);
+    else if (c->mode == CK_SAVE)
         snprintf(c->why, c->whylen, "cannot write checkpoint '%.200s': %s", c->path, msg);
     else if (code == RH_ENOMEM)
         snprintf(c->why, c->whylen, "loading '%.200s': %s", c->path, msg);
@@ -299,12 +305,36 @@ static void ck_string_buf(ck *c, hid_t g, const char *name, char *buf, size_t ca
 
 /* ---- parameters ---- */
 
-static void ck_params(ck *c, hid_t f, rh_params *p)
+/* Parameters added after checkpoints were first written, with the format that added
+ * each.  A file of an older format was written before the parameter existed, when the code
+ * did what its default does: it loads with the default (p holds the defaults on load). */
+static const struct {
+    const char *name;
+    int format;
+} later_params[] = {{"spring", 3}};
+
+static int added_after(const char *name, int version)
+{
+    for (size_t q = 0; q < sizeof later_params / sizeof later_params[0]; q++)
+        if (strcmp(later_params[q].name, name) == 0) return version < later_params[q].format;
+    return 0;
+}
+
+static void ck_params(ck *c, hid_t f, rh_params *p, int version)
 {
     hid_t g = ck_group(c, f, "parameters");
     long count = 0;
+    rh_params def;
+    rh_params_default(&def);
     for (const rh_param_desc *d = rh_params_table(); d->name && c->rc == 0; d++, count++) {
         char *base = (char *)p + d->offset;
+        if (added_after(d->name, version)) { /* not in a file of this format */
+            if (c->mode == CK_SAVE && memcmp(base, (char *)&def + d->offset, d->type == 'e' ? sizeof(int) : 8) != 0)
+                fail(c, RH_EIO, "parameter %s is not its default: format %d cannot hold it", d->name,
+                     version);
+            count--;
+            continue;
+        }
         hash_name(c, d->name);
         if (c->mode == CK_SAVE) {
             if (rh_h5__param_write(g, d, p) < 0) fail(c, RH_EIO, "parameter %s", d->name);
@@ -400,7 +430,8 @@ static const field prog_fields[] = {
     FD(rh_prog, ctrl.rate_min), FD(rh_prog, ctrl.target), FD(rh_prog, ctrl.lnrate),
     FD(rh_prog, ctrl.lnslow),  FD(rh_prog, ctrl.eslow),
     FD(rh_prog, ctrl.sigma_f), FD(rh_prog, ctrl.e),       FD(rh_prog, ctrl.shifted),
-    FI(rh_prog, ctrl.motor),   FI(rh_prog, ctrl.changed),
+    FI(rh_prog, ctrl.motor),   FI(rh_prog, ctrl.changed),   FD(rh_prog, ctrl.ref),
+    FI(rh_prog, ctrl.dir),
     FD(rh_prog, osc.gamma0),   FD(rh_prog, osc.omega),    FL(rh_prog, osc.period),
     FL(rh_prog, osc.cycles),   FL(rh_prog, osc.skip),     FL(rh_prog, osc.done),
     FD(rh_prog, osc.cs1),      FD(rh_prog, osc.cc1),      FD(rh_prog, osc.cs3),
@@ -436,14 +467,45 @@ static const field sw_fields[] = {
 #undef FL
 #undef FI
 
-static void ck_fields(ck *c, hid_t g, const field *fl, size_t n, void *base)
+/* Fields of the lists above added after their group was first written, with the format
+ * that added each: a file of an older format does not hold them (see ck_prog_defaults). */
+static const struct {
+    const char *name;
+    int format;
+} later_fields[] = {{"ctrl.ref", 4}, {"ctrl.dir", 4}};
+
+static int field_added_after(const char *name, int version)
+{
+    for (size_t q = 0; q < sizeof later_fields / sizeof later_fields[0]; q++)
+        if (strcmp(later_fields[q].name, name) == 0) return version < later_fields[q].format;
+    return 0;
+}
+
+static void ck_fields(ck *c, hid_t g, const field *fl, size_t n, void *base, int version)
 {
     for (size_t i = 0; i < n; i++)
-        ck_scalar(c, g, fl[i].name, fl[i].type, (char *)base + fl[i].off);
+        if (!field_added_after(fl[i].name, version))
+            ck_scalar(c, g, fl[i].name, fl[i].type, (char *)base + fl[i].off);
+}
+
+/* A programme of a format before 4 was run by a motor that only turned forward (its
+ * targets were >= 0): direction +1, and the stress scale of its relative error the one the
+ * programme's start sets (rh_ctrl: the target's magnitude, else the filtered stress). */
+static void ck_prog_defaults(ck *c, rh_prog *g, int version)
+{
+    if (version >= 4) return;
+    if (c->mode == CK_SAVE) {
+        if ((g->kind == RH_PROG_STRESS || g->kind == RH_PROG_STRESS_RAMP) &&
+            (g->ctrl.dir != 1 || g->ctrl.target < 0))
+            fail(c, RH_EIO, "a motor turning backwards: format %d cannot hold it", version);
+        return;
+    }
+    g->ctrl.dir = 1;
+    g->ctrl.ref = g->ctrl.target != 0 ? fabs(g->ctrl.target) : fabs(g->ctrl.sigma_f);
 }
 
 /* The persistent part of struct rh_sim (state.h), in this order. */
-static void ck_state(ck *c, hid_t f, rh_sim *s)
+static void ck_state(ck *c, hid_t f, rh_sim *s, int version)
 {
     hid_t g = ck_group(c, f, "state");
     long n = s->n;
@@ -522,10 +584,11 @@ static void ck_state(ck *c, hid_t f, rh_sim *s)
     ck_close_group(c, g);
 
     g = ck_group(c, f, "programme");
-    ck_fields(c, g, prog_fields, sizeof prog_fields / sizeof *prog_fields, &s->prog);
+    ck_fields(c, g, prog_fields, sizeof prog_fields / sizeof *prog_fields, &s->prog, version);
+    ck_prog_defaults(c, &s->prog, version);
     ck_close_group(c, g);
     g = ck_group(c, f, "obs");
-    ck_fields(c, g, obs_fields, sizeof obs_fields / sizeof *obs_fields, &s->obs);
+    ck_fields(c, g, obs_fields, sizeof obs_fields / sizeof *obs_fields, &s->obs, version);
     ck_close_group(c, g);
 }
 
@@ -549,6 +612,14 @@ static void validate(ck *c, const rh_sim *s)
     if (s->prepared != 1)
         BAD("state/prepared=%d: a checkpoint holds a prepared sample", s->prepared);
     if (!(isfinite(s->L) && s->L > 0)) BAD("state/L=%g invalid", s->L);
+    /* the configuration: what import and set-phi would accept, the same check */
+    char cwhy0[200];
+    double phi = 0.0;
+    if (rh_config_check(&s->p, n, s->L, s->x, s->y, s->rad, s->vx, s->vy, s->w, 1, &phi, cwhy0,
+                        sizeof cwhy0) < 0)
+        BAD("state: %s", cwhy0);
+    if (!(fabs(phi - s->p.phi) <= 1e-9 * s->p.phi))
+        BAD("parameter phi=%.17g but the state's disks cover %.17g of the box", s->p.phi, phi);
     if (!(s->offset >= 0 && s->offset < s->L)) BAD("state/offset=%g outside [0, L)", s->offset);
     if (s->step < 0) BAD("state/step=%ld negative", s->step);
     if (nl->nbuild < 0) BAD("nlist/nbuild negative");
@@ -609,7 +680,8 @@ static void validate(ck *c, const rh_sim *s)
     if ((g->kind == RH_PROG_STRESS || g->kind == RH_PROG_STRESS_RAMP) &&
         (rh_ctrl_check(&g->ctrl, cwhy, sizeof cwhy) < 0 || !isfinite(g->ctrl.lnrate) ||
          !isfinite(g->ctrl.sigma_f) || !isfinite(g->ctrl.lnslow) ||
-         !isfinite(g->ctrl.eslow)))
+         !isfinite(g->ctrl.eslow) || !(g->ctrl.ref >= 0 && isfinite(g->ctrl.ref)) ||
+         (g->ctrl.dir != 1 && g->ctrl.dir != -1)))
         BAD("programme/ctrl invalid");
     if (g->kind == RH_PROG_OSCILLATE &&
         (g->osc.period < RH_OSC_MIN_STEPS || g->osc.done < 0 || !(g->osc.gamma0 > 0)))
@@ -666,7 +738,9 @@ static void ck_switch(ck *c, hid_t f, rh_ckpt_meta *meta)
     hid_t g = ck_group(c, f, "meta/switch");
     int present = c->mode == CK_SAVE ? meta->have_switch != 0 : 0;
     ck_scalar(c, g, "present", 'i', &present);
-    if (present) ck_fields(c, g, sw_fields, sizeof sw_fields / sizeof *sw_fields, &meta->sw);
+    if (present) /* no field of the detector was added later */
+        ck_fields(c, g, sw_fields, sizeof sw_fields / sizeof *sw_fields, &meta->sw,
+                  RH_CKPT_VERSION);
     if (c->mode == CK_LOAD) meta->have_switch = present != 0;
     ck_close_group(c, g);
 }
@@ -743,6 +817,7 @@ static int save_format(const rh_sim *s, const rh_meas *m, const char *path,
                        const rh_ckpt_meta *meta, int version, char *why, size_t whylen)
 {
     rh_h5__quiet();
+    H5Eclear2(H5E_DEFAULT); /* fail() reads the errno of the failure at hand, no older one */
     ck c = {CK_SAVE, 0, 0xcbf29ce484222325ULL, path, "/", why, whylen};
     if (!rh_sim_prepared(s)) {
         snprintf(why, whylen, "no prepared sample to save");
@@ -764,8 +839,15 @@ static int save_format(const rh_sim *s, const rh_meas *m, const char *path,
     if (!md.log) md.log = (char *)"";
     md.created = (long)time(NULL);
 
+    /* the temporary name is made exclusively: whatever holds it (the leftover of a killed
+     * process of the same pid, a FIFO, a symbolic link) is removed first, never written
+     * through or opened */
+    if (unlink(tmp) != 0 && errno != ENOENT) {
+        fail(&c, RH_EIO, "cannot remove the old '%.200s' (%s)", tmp, strerror(errno));
+        return c.rc;
+    }
     hid_t fapl = rh_h5__fapl(H5F_LIBVER_V18);
-    hid_t f = fapl >= 0 ? H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, fapl) : H5I_INVALID_HID;
+    hid_t f = fapl >= 0 ? H5Fcreate(tmp, H5F_ACC_EXCL, H5P_DEFAULT, fapl) : H5I_INVALID_HID;
     int err = errno;
     if (fapl >= 0) H5Pclose(fapl);
     if (f < 0) {
@@ -777,8 +859,8 @@ static int save_format(const rh_sim *s, const rh_meas *m, const char *path,
     c.h = 0xcbf29ce484222325ULL; /* the header is checked on its own, not hashed */
 
     rh_params p = s->p;
-    ck_params(&c, f, &p);
-    ck_state(&c, f, (rh_sim *)s); /* CK_SAVE only reads through the pointer */
+    ck_params(&c, f, &p, version);
+    ck_state(&c, f, (rh_sim *)s, version); /* CK_SAVE only reads through the pointer */
     void *blob = NULL;
     size_t blen = 0;
     ck_measure(&c, f, m, &blob, &blen);
@@ -816,10 +898,38 @@ static int save_format(const rh_sim *s, const rh_meas *m, const char *path,
     return 0;
 }
 
+/* Saving and the first reading run in a child process (isolate.h). */
+typedef struct {
+    const rh_sim *s;
+    rh_meas *m;
+    const char *path;
+    const rh_ckpt_meta *meta;
+    int version;
+} job;
+
+static int save_job(void *arg, char *why, size_t whylen)
+{
+    const job *j = arg;
+    return save_format(j->s, j->m, j->path, j->meta, j->version, why, whylen);
+}
+
+static int save_isolated(const rh_sim *s, const rh_meas *m, const char *path,
+                         const rh_ckpt_meta *meta, int version, char *why, size_t whylen)
+{
+    if (!rh_sim_prepared(s)) {
+        snprintf(why, whylen, "no prepared sample to save");
+        return RH_ESTATE;
+    }
+    job j = {s, (rh_meas *)m, path, meta, version};
+    char what[300];
+    snprintf(what, sizeof what, "cannot write checkpoint '%.200s'", path);
+    return rh_isolated(save_job, &j, 0, what, why, whylen);
+}
+
 int rh_checkpoint_save(const rh_sim *s, const rh_meas *m, const char *path,
                        const rh_ckpt_meta *meta, char *why, size_t whylen)
 {
-    return save_format(s, m, path, meta, RH_CKPT_VERSION, why, whylen);
+    return save_isolated(s, m, path, meta, RH_CKPT_VERSION, why, whylen);
 }
 
 int rh_checkpoint__save_format(const rh_sim *s, const rh_meas *m, const char *path,
@@ -831,25 +941,30 @@ int rh_checkpoint__save_format(const rh_sim *s, const rh_meas *m, const char *pa
                  RH_CKPT_VERSION);
         return RH_ERANGE;
     }
-    return save_format(s, m, path, meta, format_version, why, whylen);
+    return save_isolated(s, m, path, meta, format_version, why, whylen);
 }
 
-int rh_checkpoint_load(rh_sim **out, rh_meas *m, const char *path, rh_ckpt_meta *meta_out,
-                       char *why, size_t whylen)
+int rh_checkpoint__load_here(rh_sim **out, rh_meas *m, const char *path, rh_ckpt_meta *meta_out,
+                             char *why, size_t whylen)
 {
     rh_h5__quiet();
     ck c = {CK_LOAD, 0, 0xcbf29ce484222325ULL, path, "/", why, whylen};
+    /* what the name is, looked at without blocking: HDF5 opens it by name and a FIFO (no
+     * writer) would block that open; a file swapped in between is the datadir.h caveat */
     struct stat st;
-    if (stat(path, &st) != 0) {
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0 || fstat(fd, &st) != 0) {
         snprintf(why, whylen, "cannot open '%.200s': %s", path, strerror(errno));
+        if (fd >= 0) close(fd);
         return RH_EIO;
     }
+    close(fd);
     if (S_ISDIR(st.st_mode)) {
         fail(&c, RH_EIO, "it is a directory");
         return c.rc;
     }
     if (!S_ISREG(st.st_mode)) {
-        fail(&c, RH_EIO, "not a regular file");
+        fail(&c, RH_EIO, "not a regular file (a FIFO, socket or device)");
         return c.rc;
     }
     if (st.st_size == 0) {
@@ -885,7 +1000,7 @@ int rh_checkpoint_load(rh_sim **out, rh_meas *m, const char *path, rh_ckpt_meta 
 
     rh_params p;
     rh_params_default(&p);
-    ck_params(&c, f, &p);
+    ck_params(&c, f, &p, version);
     rh_sim *s = NULL;
     if (c.rc == 0) {
         char w[160];
@@ -895,7 +1010,7 @@ int rh_checkpoint_load(rh_sim **out, rh_meas *m, const char *path, rh_ckpt_meta 
         else if (rc < 0)
             fail(&c, RH_EIO, "stored parameters refused: %s", w);
     }
-    if (s) ck_state(&c, f, s);
+    if (s) ck_state(&c, f, s, version);
     void *blob = NULL;
     size_t blen = 0;
     ck_measure(&c, f, NULL, &blob, &blen);
@@ -934,4 +1049,33 @@ int rh_checkpoint_load(rh_sim **out, rh_meas *m, const char *path, rh_ckpt_meta 
     else
         rh_ckpt_meta_free(&md);
     return 0;
+}
+
+static int load_job(void *arg, char *why, size_t whylen)
+{
+    const job *j = arg;
+    rh_sim *s = NULL;
+    rh_ckpt_meta md;
+    int rc = rh_checkpoint__load_here(&s, j->m, j->path, &md, why, whylen);
+    if (rc == 0) {
+        rh_sim_free(s);
+        rh_ckpt_meta_free(&md);
+    }
+    return rc;
+}
+
+int rh_checkpoint_load(rh_sim **out, rh_meas *m, const char *path, rh_ckpt_meta *meta_out,
+                       char *why, size_t whylen)
+{
+    /* read it all once in a child: only a file that loads there is read here, so a damaged
+     * one never reaches this process's HDF5.  A minute, and a second per 10 MB, is far more
+     * than a good file takes */
+    struct stat st;
+    double timeout = 60.0 + (stat(path, &st) == 0 ? (double)st.st_size / 1e7 : 0.0);
+    job j = {NULL, m, path, NULL, 0};
+    char what[300];
+    snprintf(what, sizeof what, "'%.200s' is not a usable checkpoint", path);
+    int rc = rh_isolated(load_job, &j, timeout, what, why, whylen);
+    if (rc < 0) return rc;
+    return rh_checkpoint__load_here(out, m, path, meta_out, why, whylen);
 }

@@ -6,7 +6,10 @@
  * complete or absent.  A checkpoint is read back on the machine kind that wrote it (same
  * byte order and type sizes); a foreign, damaged (truncated, bytes changed: a 64-bit
  * FNV-1a checksum covers all of the content) or newer-format file is refused; files of an
- * older format load (format 1 has no switch detector: have_switch = 0). */
+ * older format load (format 1 has no switch detector: have_switch = 0).
+ *
+ * A save, and the first reading of a file to load, run in a child process (isolate.h):
+ * HDF5's state after a failed write, or after a damaged file, stays there. */
 #ifndef RH_CHECKPOINT_H
 #define RH_CHECKPOINT_H
 
@@ -18,9 +21,13 @@
 
 /* Version 2 added /meta/switch.  The version changed because a format-1 reader does not
  * know the group: its checksum would not match and it would call a good file corrupted,
- * where now it says "written by a newer rheod". */
+ * where now it says "written by a newer rheod".  Version 3 added the parameter `spring`;
+ * files of versions 1-2 load with its default (rotate: what rheod did before).  Version 4
+ * added the motor's direction and stress scale (programme/ctrl.dir, ctrl.ref: the motor that
+ * reverses); files of versions 1-3 were written by a motor that only turned forward and
+ * load with dir = +1 and the scale its programme start would have set. */
 #define RH_CKPT_FORMAT  "rheod_checkpoint"
-#define RH_CKPT_VERSION 2
+#define RH_CKPT_VERSION 4
 
 /* What the daemon keeps beside the sample. */
 typedef struct rh_ckpt_meta {
@@ -51,8 +58,14 @@ int rh_checkpoint_save(const rh_sim *s, const rh_meas *m, const char *path,
 int rh_checkpoint_load(rh_sim **s, rh_meas *m, const char *path, rh_ckpt_meta *meta_out, char *why,
                        size_t whylen);
 
+/* rh_checkpoint_load without the child process: the file is read by this process's HDF5
+ * only (what the fuzzer drives; a damaged file may leak inside HDF5 or crash it). */
+int rh_checkpoint__load_here(rh_sim **s, rh_meas *m, const char *path, rh_ckpt_meta *meta_out,
+                             char *why, size_t whylen);
+
 /* For tests: save in an older format_version (1 .. RH_CKPT_VERSION; 1 leaves out the
- * switch detector whatever meta says), exactly as an older rheod wrote it.  RH_ERANGE for
+ * switch detector whatever meta says, 1-2 the parameter spring, refused with RH_EIO when it
+ * is not rotate), exactly as an older rheod wrote it.  RH_ERANGE for
  * another version, otherwise as rh_checkpoint_save. */
 int rh_checkpoint__save_format(const rh_sim *s, const rh_meas *m, const char *path,
                                const rh_ckpt_meta *meta, int format_version, char *why,

@@ -15,7 +15,9 @@
     X(EUNKNOWN, -8, "unknown-command", "unknown command")                                      \
     X(ETOOLONG, -9, "line-too-long", "line too long")                                          \
     X(ENOTASCII, -10, "not-ascii", "line holds bytes that are not printable ASCII")            \
-    X(EPERM, -11, "forbidden", "operation not permitted")
+    X(EPERM, -11, "forbidden", "operation not permitted")                                      \
+    X(EAUTH, -12, "auth-required", "authenticate first: auth TOKEN")                           \
+    X(EQUOTA, -13, "quota", "the data directory's quota would be exceeded")
 
 enum {
 #define RH_X(name, value, word, msg) RH_##name = value,

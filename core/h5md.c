@@ -14,6 +14,8 @@
  * them), shuffled and deflated; a frame's chunk is written once and never rewritten.
  * Scalars 1024 samples per chunk, not compressed, so a partly filled chunk is rewritten in
  * place by the next batch (same size, same address). */
+#define _GNU_SOURCE /* fallocate */
+#include <fcntl.h>
 #include <hdf5.h>
 
 #include "h5md.h"
@@ -25,6 +27,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <time.h>
 
@@ -41,6 +44,25 @@
 void rh_h5__quiet(void)
 {
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+}
+
+static herr_t find_errno(unsigned n, const H5E_error2_t *e, void *data)
+{
+    (void)n;
+    const char *p = e->desc ? strstr(e->desc, "errno = ") : NULL;
+    int v;
+    if (p && sscanf(p + 8, "%d", &v) == 1 && v > 0) {
+        *(int *)data = v;
+        return 1; /* the innermost one is enough */
+    }
+    return 0;
+}
+
+int rh_h5__errno(void)
+{
+    int v = 0;
+    H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, find_errno, &v);
+    return v;
 }
 
 hid_t rh_h5__fapl(H5F_libver_t low)
@@ -199,7 +221,9 @@ struct rh_h5md {
     long loglines;   /* lines in the file */
     double *frame;   /* N doubles * 2 scratch for sorting by tag */
     int rc;
-    int io_failed; /* a write failed: the file is not touched again */
+    int io_failed;     /* a write failed: the file is not touched again */
+    int fd;            /* the file's descriptor (HDF5's), -1 where nothing can be reserved */
+    off_t reserved_to; /* disk allocated up to here (may lie beyond the file's end) */
     char err[256];
 };
 
@@ -580,6 +604,39 @@ static void close_ids(rh_h5md *r)
         }
 }
 
+/* Disk space for what comes next, allocated before HDF5 writes it.  HDF5 1.10 does not
+ * survive a failed write (isolate.h): after one the file can neither be closed nor left
+ * open at exit.  So before a batch the space it needs (twice its raw bytes, and a margin
+ * for the metadata and the close) is allocated beyond the file's end (fallocate, keeping
+ * the size); when the disk (or the quota, or the file size limit) cannot give it, the
+ * recording stops there, cleanly, with the system's word for it, and the close writes into
+ * space already held.  Where the file system cannot allocate ahead (EOPNOTSUPP) nothing is
+ * reserved.  Returns 0, or the errno. */
+#define RESERVE_MARGIN ((off_t)256 << 10)
+static int reserve(rh_h5md *r, size_t bytes)
+{
+    if (r->fd < 0) return 0;
+    struct stat st;
+    if (fstat(r->fd, &st) != 0) return 0;
+    const off_t need = (off_t)bytes * 2 + RESERVE_MARGIN;
+    if (st.st_size + need <= r->reserved_to) return 0;
+    /* an allocation that keeps the size passes the file size limit: check it here, or the
+     * write that grows the file fails inside HDF5 (EFBIG) */
+    struct rlimit fl;
+    if (getrlimit(RLIMIT_FSIZE, &fl) == 0 && fl.rlim_cur != RLIM_INFINITY &&
+        (rlim_t)(st.st_size + need) > fl.rlim_cur)
+        return EFBIG;
+    if (fallocate(r->fd, FALLOC_FL_KEEP_SIZE, st.st_size, need) != 0) {
+        if (errno == EOPNOTSUPP || errno == ENOSYS) {
+            r->fd = -1;
+            return 0;
+        }
+        return errno ? errno : EIO;
+    }
+    r->reserved_to = st.st_size + need;
+    return 0;
+}
+
 int rh_h5md_open(rh_h5md **out, const char *path, const rh_sim *s, const rh_h5md_opts *opts,
                  char *why, size_t whylen)
 {
@@ -635,6 +692,7 @@ int rh_h5md_open(rh_h5md **out, const char *path, const rh_sim *s, const rh_h5md
     if (!r) return RH_ENOMEM;
     snprintf(r->path, sizeof r->path, "%s", path);
     r->file = r->step = r->time = r->log = r->logstep = H5I_INVALID_HID;
+    r->fd = -1;
     r->swmr = o.swmr != 0;
     r->n = rh_sim_params(s)->n;
     r->every = o.every;
@@ -661,7 +719,15 @@ int rh_h5md_open(rh_h5md **out, const char *path, const rh_sim *s, const rh_h5md
         free_rec(r);
         return RH_EIO;
     }
-    int rc = build(r, s, &o, what);
+    void *handle = NULL;
+    if (H5Fget_vfd_handle(r->file, H5P_DEFAULT, &handle) >= 0 && handle) r->fd = *(int *)handle;
+    /* the layout, and a first frame of every element, before anything is written */
+    size_t first = 0;
+    for (int k = 0; k < r->nel; k++)
+        first += r->el[k].per * 8;
+    int rc = 0, e = reserve(r, first + (size_t)r->n * 16);
+    if (e) rc = set_err(r, RH_EIO, "cannot create '%.200s': %s", path, strerror(e));
+    if (rc == 0) rc = build(r, s, &o, what);
     if (rc == 0 && H5Fflush(r->file, H5F_SCOPE_LOCAL) < 0)
         rc = set_err(r, RH_EIO, "cannot write '%.200s'", path);
     if (rc == 0 && r->swmr && H5Fstart_swmr_write(r->file) < 0)
@@ -780,6 +846,14 @@ static int batch(rh_h5md *r)
 {
     if (r->io_failed) return r->rc;
     hsize_t at = (hsize_t)r->written, k = (hsize_t)r->pending;
+    int space = reserve(r, pending_bytes(r));
+    if (space) {
+        r->io_failed = 1;
+        r->rc = 0; /* an I/O error outranks an earlier one */
+        return set_err(r, RH_EIO,
+                       "writing '%.200s' failed: %s (%ld samples in the file): recording stopped",
+                       r->path, strerror(space), r->written);
+    }
     int ok = 1;
     if (k > 0) {
         for (int i = 0; i < r->nel && ok; i++) {
@@ -803,10 +877,13 @@ static int batch(rh_h5md *r)
     ok = ok && H5Fflush(r->file, H5F_SCOPE_LOCAL) >= 0;
     r->last_flush = now_s();
     if (!ok) {
+        int e = rh_h5__errno();
         r->io_failed = 1;
         r->rc = 0; /* an I/O error outranks an earlier one */
-        return set_err(r, RH_EIO, "writing '%.200s' failed (disk full?): recording stopped",
-                       r->path);
+        if (e)
+            return set_err(r, RH_EIO, "writing '%.200s' failed: %s: recording stopped", r->path,
+                           strerror(e));
+        return set_err(r, RH_EIO, "writing '%.200s' failed: recording stopped", r->path);
     }
     r->written += r->pending;
     r->pending = 0;
@@ -867,8 +944,15 @@ int rh_h5md_log(rh_h5md *r, const char *line)
 
 int rh_h5md_close(rh_h5md *r, char *why, size_t whylen)
 {
+    return rh_h5md_close_counted(r, NULL, why, whylen);
+}
+
+int rh_h5md_close_counted(rh_h5md *r, long *in_file, char *why, size_t whylen)
+{
+    if (in_file) *in_file = 0;
     if (!r) return 0;
     if (!r->io_failed && (r->pending > 0 || r->nlog > 0)) batch(r); /* also after RH_ESTATE */
+    if (in_file) *in_file = r->written;
     close_ids(r);
     if (H5Fclose(r->file) < 0) set_err(r, RH_EIO, "closing '%.200s' failed", r->path);
     int rc = r->rc;

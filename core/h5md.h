@@ -81,6 +81,9 @@ int rh_h5md_log(rh_h5md *r, const char *line);
 /* Writes what is pending, closes the file and frees r (always, also on error).  Returns 0
  * or the first error of the recording; why gets its message. */
 int rh_h5md_close(rh_h5md *r, char *why, size_t whylen);
+/* rh_h5md_close that also says how many samples the file holds at the end (*in_file): all
+ * those kept, unless a write failed (then those of the batches written before). */
+int rh_h5md_close_counted(rh_h5md *r, long *in_file, char *why, size_t whylen);
 
 long rh_h5md_samples(const rh_h5md *r); /* samples kept so far */
 long rh_h5md_written(const rh_h5md *r); /* of those, already in the file */
@@ -92,6 +95,9 @@ const char *rh_h5md_error(const rh_h5md *r); /* "" while there was no error */
 
 /* Turns HDF5's automatic error printing off for this thread (callers check every return). */
 void rh_h5__quiet(void);
+/* The errno of the system call that failed below HDF5, read from HDF5's error stack of the
+ * last failed call (its file drivers record it there), or 0. */
+int rh_h5__errno(void);
 /* A file-access property list: strong close degree, file locking that is skipped where the
  * file system has none; libver bounds [low, LATEST]. */
 hid_t rh_h5__fapl(H5F_libver_t low);

@@ -46,16 +46,24 @@ int rh_lammps_write(const rh_sim *s, const char *path, char *why, size_t whylen)
     if (!perm)
         for (long i = 0; i < n; i++) slot[i] = i;
 
+    /* PATH.tmp.<pid>, as a checkpoint's: the daemon removes those of dead processes at
+     * start.  Made exclusively, whatever held the name removed first (never written
+     * through: a FIFO, a symbolic link) */
     size_t plen = strlen(path);
-    char *tmp = malloc(plen + 16);
+    char *tmp = malloc(plen + 32);
     if (!tmp) {
         free(slot);
         snprintf(why, whylen, "out of memory");
         return RH_ENOMEM;
     }
-    memcpy(tmp, path, plen);
-    memcpy(tmp + plen, ".tmp.XXXXXX", 12);
-    int fd = mkstemp(tmp);
+    snprintf(tmp, plen + 32, "%s.tmp.%ld", path, (long)getpid());
+    if (unlink(tmp) != 0 && errno != ENOENT) {
+        snprintf(why, whylen, "cannot remove the old %.200s: %s", tmp, strerror(errno));
+        free(tmp);
+        free(slot);
+        return RH_EIO;
+    }
+    int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
     if (fd < 0) {
         snprintf(why, whylen, "cannot create a temporary file beside %.200s: %s", path,
                  strerror(errno));
@@ -553,18 +561,47 @@ static int read_file(rh_sim *s, ld_reader *r, ld_arrays *a)
             return RH_EINVAL;
         }
     }
-    return rh_sim_set_configuration(s, Lx, a->x, a->y, a->rad, got_vel ? a->vx : NULL,
-                                    got_vel ? a->vy : NULL, got_vel ? a->w : NULL, r->why,
-                                    r->whylen);
+    char w[256];
+    rc = rh_sim_set_configuration(s, Lx, a->x, a->y, a->rad, got_vel ? a->vx : NULL,
+                                  got_vel ? a->vy : NULL, got_vel ? a->w : NULL, w, sizeof w);
+    if (rc < 0) snprintf(r->why, r->whylen, "%.200s: %s", r->path, w);
+    return rc;
+}
+
+/* Opens path for reading only when it is a regular file.  The open itself is non-blocking
+ * (a FIFO with no writer would block it, a device may do anything on open or read) and the
+ * check looks at what was opened (fstat), not at the name, so the name cannot be swapped in
+ * between.  Returns NULL with a message in why. */
+static FILE *open_regular(const char *path, char *why, size_t whylen)
+{
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) {
+        snprintf(why, whylen, "cannot open %.200s: %s", path, strerror(errno));
+        return NULL;
+    }
+    struct stat st;
+    int flags;
+    if (fstat(fd, &st) != 0) {
+        snprintf(why, whylen, "cannot open %.200s: %s", path, strerror(errno));
+    } else if (S_ISDIR(st.st_mode)) {
+        snprintf(why, whylen, "%.200s is a directory", path);
+    } else if (!S_ISREG(st.st_mode)) {
+        snprintf(why, whylen, "%.200s is not a regular file (a FIFO, socket or device)", path);
+    } else if ((flags = fcntl(fd, F_GETFL)) < 0 || fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) < 0) {
+        snprintf(why, whylen, "cannot open %.200s: %s", path, strerror(errno));
+    } else {
+        FILE *f = fdopen(fd, "r");
+        if (f) return f;
+        snprintf(why, whylen, "cannot open %.200s: %s", path, strerror(errno));
+    }
+    close(fd);
+    return NULL;
 }
 
 int rh_lammps_read(rh_sim *s, const char *path, char *why, size_t whylen)
 {
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        snprintf(why, whylen, "cannot open %.200s: %s", path, strerror(errno));
-        return RH_EIO;
-    }
+    FILE *f = open_regular(path, why, whylen);
+    if (!f) return RH_EIO;
     ld_reader *r = calloc(1, sizeof *r);
     if (!r) {
         fclose(f);

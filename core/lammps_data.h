@@ -34,7 +34,10 @@
  * once, z = vz = wx = wy = 0, a density column that matches the sample's parameters (mass
  * model and density), and N equal to the sample's n.  Pair Coeffs / PairIJ Coeffs sections
  * (what write_data adds for a defined pair style) are skipped; anything else is refused.
- * Positions are taken relative to (xlo, ylo); image flags are ignored. */
+ * Positions are taken relative to (xlo, ylo); image flags are ignored.  Only a regular file
+ * is read (opened non-blocking, checked with fstat: a FIFO never blocks the reader), and
+ * the configuration must pass rh_config_check (sim.h), the check load makes too: phi in
+ * its range, positions at most a box length outside the box, radii up to r_large. */
 #ifndef RH_LAMMPS_DATA_H
 #define RH_LAMMPS_DATA_H
 

@@ -127,6 +127,17 @@ int rh_sim_set_rate(rh_sim *s, double gdot, char *why, size_t whylen)
 
 int rh_sim_set_param(rh_sim *s, const char *key, const char *value, char *why, size_t whylen)
 {
+    if (strcmp(key, "preset") == 0) { /* its keys one by one, with the rules of each */
+        rh_params np = s->p;
+        int rc = rh_params_preset(&np, value, why, whylen);
+        if (rc < 0 || (rc = rh_params_check(&np, why, whylen)) < 0) return rc;
+        for (const char *const *k = rh_params_preset_keys(); *k; k++) {
+            char val[64];
+            rh_params_get(&np, rh_params_find(*k), val, sizeof val);
+            if ((rc = rh_sim_set_param(s, *k, val, why, whylen)) < 0) return rc;
+        }
+        return 0;
+    }
     if (strcmp(key, "phi") == 0) {
         double v;
         rh_params tmp = s->p;
@@ -288,7 +299,7 @@ const rh_prog *rh_sim_prog(const rh_sim *s)
 
 static int stress_ok(double v)
 {
-    return isfinite(v) && v >= 0 && v <= 1e6;
+    return isfinite(v) && fabs(v) <= 1e6;
 }
 
 int rh_sim_prog_start(rh_sim *s, const rh_prog *prog, char *why, size_t whylen)
@@ -330,11 +341,11 @@ int rh_sim_prog_start(rh_sim *s, const rh_prog *prog, char *why, size_t whylen)
         if (rc < 0) return rc;
         double target = g.kind == RH_PROG_STRESS ? g.ctrl.target : g.from;
         if (!stress_ok(target) || (g.kind == RH_PROG_STRESS_RAMP && !stress_ok(g.to))) {
-            snprintf(why, whylen, "target stresses must lie in [0, 1e6]");
+            snprintf(why, whylen, "target stresses must lie in [-1e6, 1e6]");
             return RH_ERANGE;
         }
-        if (g.kind == RH_PROG_STRESS_RAMP && g.logramp && !(g.from > 0 && g.to > 0)) {
-            snprintf(why, whylen, "a log ramp needs positive stresses");
+        if (g.kind == RH_PROG_STRESS_RAMP && g.logramp && !(g.from * g.to > 0)) {
+            snprintf(why, whylen, "a log ramp needs two stresses of one sign, neither zero");
             return RH_ERANGE;
         }
         rh_ctrl_start(&g.ctrl, target, s->gdot, g.ctrl.sigma_f);

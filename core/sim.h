@@ -98,6 +98,18 @@ int rh_sim_set_configuration(rh_sim *s, double L, const double *x, const double 
                              const double *rad, const double *vx, const double *vy,
                              const double *w, char *why, size_t whylen);
 
+/* Whether a configuration of n disks in a box of side L is one every command accepts, the
+ * one check of every way a configuration enters (import, load, and what prepare and set-phi
+ * make): L finite and above twice the neighbour cutoff (the minimum-image convention); the
+ * radii in (0, r_large]; the area fraction they give in phi's range of the parameter table;
+ * positions finite and, with wrapped, in [0, L) (a running sample's are), without, at most
+ * one box length outside it (a file's may be unwrapped by an image); velocities (any may be
+ * NULL) finite.  Returns 0, RH_EINVAL (a number that is not finite) or RH_ERANGE, with why
+ * naming the disk (index from 0) and the value; *phi_out (may be NULL) gets the fraction. */
+int rh_config_check(const rh_params *p, long n, double L, const double *x, const double *y,
+                    const double *rad, const double *vx, const double *vy, const double *w,
+                    int wrapped, double *phi_out, char *why, size_t whylen);
+
 /* One time step at the current rate.  RH_EUNSTABLE when the step produced NaN, an overlap
  * beyond the smaller radius, or a displacement beyond the skin: the state after the step is
  * kept as it is for inspection and rh_sim_trouble() says what happened. */
@@ -125,7 +137,8 @@ int rh_sim_set_rate(rh_sim *s, double gdot, char *why, size_t whylen);
  * the compression created (see docs/model.md). */
 int rh_sim_set_phi(rh_sim *s, double phi, char *why, size_t whylen);
 /* Set one parameter by name.  Parameters of scope RH_PARAM_PREPARE change the particles and
- * leave the sample unprepared. */
+ * leave the sample unprepared.  "preset" sets the preset's keys one by one (params.h):
+ * its mass and inertia leave the sample unprepared as those keys do. */
 int rh_sim_set_param(rh_sim *s, const char *key, const char *value, char *why, size_t whylen);
 const rh_params *rh_sim_params(const rh_sim *s);
 

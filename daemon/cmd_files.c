@@ -13,10 +13,14 @@
  * the rules).  The recorder and the session's command log live here, one per process (the
  * engine is one per process): the engine reaches them through the rhd_files_* hooks, all
  * on the simulation thread, which also makes every HDF5 call. */
+#define _XOPEN_SOURCE 700 /* nftw */
+#include <ftw.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <uv.h>
 
 #include "checkpoint.h"
 #include "commands.h"
@@ -28,9 +32,24 @@
 
 #define LOG_MAX ((size_t)64 << 20) /* bytes of command log kept for checkpoints */
 
+/* The quota (--max-data-bytes): sizes estimated before a file is written, from what the
+ * files take (docs/protocol.md, "Resource bounds"): a checkpoint about 180 bytes a disk
+ * plus the command log and 128 KiB, a LAMMPS data file about 100 bytes a disk.  A
+ * recording is measured while it grows, every QUOTA_CHECK_NS. */
+#define CKPT_BYTES_PER_DISK 180
+#define CKPT_BYTES_FIXED    (128 * 1024)
+#define LMP_BYTES_PER_DISK  100
+#define REC_BYTES_START     (64 * 1024)
+#define QUOTA_CHECK_NS      (500 * 1000 * 1000ULL)
+
 static struct {
     rh_h5md *rec;
     char rec_name[RH_DATADIR_NAME_MAX + 1]; /* the client's name for it */
+    char rec_path[4096];                    /* and where it is */
+    long long rec_others;                   /* bytes of the data directory besides it */
+    long long rec_size0, rec_size;          /* its size when opened, and at the last check */
+    double rec_bps0;                        /* bytes a sample, guessed before the first flush */
+    uint64_t rec_checked;                   /* uv_hrtime() of the last quota check */
     char *log;                              /* the session's commands, LF-terminated */
     size_t len, cap;
     int log_full;
@@ -44,16 +63,22 @@ static int resolve(rhd_call *c, const char *name, char *path, size_t len)
 }
 
 /* The core's messages name the resolved path; the client knows its own name, and the data
- * directory's location is none of its business.  Returns rc. */
+ * directory's location is none of its business.  The core quotes a path as %.200s: a
+ * longer one appears cut short, and is the client's name all the same (rhd_engine_send
+ * takes out whatever of the data directory is left).  Returns rc. */
+#define CORE_QUOTE 200
 static int unpath(rhd_call *c, int rc, const char *path, const char *name)
 {
     char out[sizeof c->why];
     size_t plen = strlen(path), o = 0;
     for (const char *p = c->why; *p && o + 1 < sizeof out;) {
-        if (strncmp(p, path, plen) == 0) {
+        size_t m = 0;
+        while (m < plen && p[m] == path[m])
+            m++;
+        if (m == plen || m >= CORE_QUOTE) {
             o += (size_t)snprintf(out + o, sizeof out - o, "%s", name);
             if (o >= sizeof out) o = sizeof out - 1;
-            p += plen;
+            p += m;
         } else {
             out[o++] = *p++;
         }
@@ -63,13 +88,52 @@ static int unpath(rhd_call *c, int rc, const char *path, const char *name)
     return rc;
 }
 
+/* ---- the quota ---- */
+
+static long long usage_sum;
+static const char *usage_skip;
+
+static int usage_add(const char *path, const struct stat *st, int flag, struct FTW *ftw)
+{
+    (void)ftw;
+    if (flag == FTW_F && S_ISREG(st->st_mode) && !(usage_skip && strcmp(path, usage_skip) == 0))
+        usage_sum += (long long)st->st_size;
+    return 0;
+}
+
+/* Bytes of the regular files below the data directory (skip: a path not to count). */
+static long long data_usage(const rhd_engine *e, const char *skip)
+{
+    usage_sum = 0;
+    usage_skip = skip;
+    nftw(e->cfg->data_dir, usage_add, 16, FTW_PHYS);
+    usage_skip = NULL;
+    return usage_sum;
+}
+
+/* RH_EQUOTA with why set when writing about `need` more bytes would take the data directory
+ * past --max-data-bytes. */
+static int quota_check(rhd_call *c, long long need, const char *what)
+{
+    long long max = c->e->cfg->max_data_bytes;
+    if (max <= 0) return 0;
+    long long used = data_usage(c->e, NULL);
+    if (used + need <= max) return 0;
+    snprintf(c->why, sizeof c->why,
+             "%s needs about %lld bytes, the data directory holds %lld of its %lld "
+             "(rheod --max-data-bytes): remove files or raise the limit",
+             what, need, used, max);
+    return RH_EQUOTA;
+}
+
 /* Ends the recording; `cause` goes into `event record-stopped` (NULL: no event). */
-static int stop_recording(rhd_engine *e, const char *cause, char *why, size_t whylen)
+static int stop_recording(rhd_engine *e, const char *cause, char *why, size_t whylen,
+                          long *in_file)
 {
     if (!files.rec) return 0;
-    long samples = rh_h5md_samples(files.rec);
+    long samples = 0; /* in the file: after a failed write, fewer than were kept */
     char w[512] = "";
-    int rc = rh_h5md_close(files.rec, w, sizeof w);
+    int rc = rh_h5md_close_counted(files.rec, &samples, w, sizeof w);
     files.rec = NULL;
     rhd_log("recording %.200s stopped (%.200s): %ld samples%s%.300s", files.rec_name,
             cause ? cause : "record stop", samples, rc ? ": " : "", w);
@@ -87,6 +151,7 @@ static int stop_recording(rhd_engine *e, const char *cause, char *why, size_t wh
         rhd_engine_broadcast(e, &o);
     }
     if (rc < 0 && why) snprintf(why, whylen, "%s", w);
+    if (in_file) *in_file = samples;
     return rc;
 }
 
@@ -138,13 +203,53 @@ void rhd_files_command(rhd_engine *e, const char *line, size_t len)
     }
 }
 
+/* Under a quota the recording is flushed in small batches (the recorder would hold up to
+ * 64 MiB of samples, or a second's): whenever the samples it holds would take about a
+ * quarter of the room left (at most 1 MiB), by the bytes a sample has taken so far.  After
+ * a flush, every QUOTA_CHECK_NS and when the daemon idles the file is measured; past the
+ * quota the recording stops (the file keeps what it holds). */
+static int rec_over_quota(rhd_engine *e, int now)
+{
+    long long max = e->cfg->max_data_bytes;
+    if (max <= 0 || !files.rec) return 0;
+    long written = rh_h5md_written(files.rec), pending = rh_h5md_samples(files.rec) - written;
+    double bps = written > 0 && files.rec_size > files.rec_size0
+                     ? (double)(files.rec_size - files.rec_size0) / (double)written
+                     : files.rec_bps0;
+    double room = (double)(max - files.rec_others - files.rec_size);
+    double flush_at = room / 4 < 1048576.0 ? room / 4 : 1048576.0;
+    if (flush_at < 4096) flush_at = 4096;
+    int flush = pending > 0 && (double)pending * bps >= flush_at;
+    uint64_t t = uv_hrtime();
+    if (!now && !flush && t - files.rec_checked < QUOTA_CHECK_NS) return 0;
+    files.rec_checked = t;
+    if (flush && rh_h5md_flush(files.rec) < 0) return 0; /* the caller sees the error */
+    struct stat st;
+    long long size = stat(files.rec_path, &st) == 0 ? (long long)st.st_size : 0;
+    files.rec_size = size;
+    if (files.rec_others + size <= max) return 0;
+    char cause[300];
+    snprintf(cause, sizeof cause,
+             "the data directory reached its quota of %lld bytes (rheod --max-data-bytes): "
+             "recording stopped",
+             max);
+    stop_recording(e, cause, NULL, 0, NULL);
+    return 1;
+}
+
 void rhd_files_after_step(rhd_engine *e)
 {
     if (!files.rec) return;
     if (rh_h5md_append(files.rec, e->sim) < 0) {
         char cause[300];
         snprintf(cause, sizeof cause, "%s", rh_h5md_error(files.rec));
-        stop_recording(e, cause, NULL, 0);
+        stop_recording(e, cause, NULL, 0, NULL);
+        return;
+    }
+    if (rec_over_quota(e, 0) == 0 && files.rec && rh_h5md_error(files.rec)[0]) {
+        char cause[300];
+        snprintf(cause, sizeof cause, "%s", rh_h5md_error(files.rec));
+        stop_recording(e, cause, NULL, 0, NULL);
     }
 }
 
@@ -153,13 +258,15 @@ void rhd_files_idle(rhd_engine *e)
     if (files.rec && rh_h5md_flush(files.rec) < 0) {
         char cause[300];
         snprintf(cause, sizeof cause, "%s", rh_h5md_error(files.rec));
-        stop_recording(e, cause, NULL, 0);
+        stop_recording(e, cause, NULL, 0, NULL);
+        return;
     }
+    rec_over_quota(e, 1);
 }
 
 void rhd_files_shutdown(rhd_engine *e)
 {
-    stop_recording(e, "shutdown", NULL, 0);
+    stop_recording(e, "shutdown", NULL, 0, NULL);
     free(files.log);
     files.log = NULL;
     files.len = files.cap = 0;
@@ -211,11 +318,19 @@ static int record_start(rhd_call *c)
     const char *name = c->req->argv[1];
     char path[4096];
     if ((rc = resolve(c, name, path, sizeof path)) < 0) return rc;
+    if ((rc = quota_check(c, REC_BYTES_START, "a recording")) < 0) return rc;
     if ((rc = rh_h5md_open(&files.rec, path, e->sim, &o, c->why, sizeof c->why)) < 0) {
         files.rec = NULL;
         return unpath(c, rc, path, name);
     }
     snprintf(files.rec_name, sizeof files.rec_name, "%s", name);
+    snprintf(files.rec_path, sizeof files.rec_path, "%s", path);
+    files.rec_others = e->cfg->max_data_bytes > 0 ? data_usage(e, path) : 0;
+    struct stat st;
+    files.rec_size0 = files.rec_size = stat(path, &st) == 0 ? (long long)st.st_size : 0;
+    /* positions and velocities 32 bytes a disk, contact counts 4, and the scalars */
+    files.rec_bps0 = 512.0 + 40.0 * (double)rh_sim_params(e->sim)->n;
+    files.rec_checked = uv_hrtime();
     /* the whole session so far, this command included */
     for (size_t at = 0; at < files.len;) {
         const char *nl = memchr(files.log + at, '\n', files.len - at);
@@ -252,8 +367,8 @@ int rhd_cmd_record(rhd_call *c)
     }
     char name[sizeof files.rec_name];
     snprintf(name, sizeof name, "%s", files.rec_name);
-    long samples = rh_h5md_samples(files.rec);
-    int rc = stop_recording(c->e, NULL, c->why, sizeof c->why);
+    long samples = 0;
+    int rc = stop_recording(c->e, NULL, c->why, sizeof c->why, &samples);
     if (rc < 0) return rc; /* the file keeps what was written before the error */
     proto_ok_begin(c->out);
     proto_kv_str(c->out, "file", name);
@@ -270,6 +385,9 @@ int rhd_cmd_save(rhd_call *c)
     char path[4096];
     int rc = resolve(c, name, path, sizeof path);
     if (rc < 0) return rc;
+    long long need = (long long)CKPT_BYTES_PER_DISK * rh_sim_params(e->sim)->n +
+                     (long long)files.len + CKPT_BYTES_FIXED;
+    if ((rc = quota_check(c, need, "the checkpoint")) < 0) return rc;
     rh_ckpt_meta meta;
     memset(&meta, 0, sizeof meta);
     state_words(e, meta.state, sizeof meta.state);
@@ -279,6 +397,7 @@ int rhd_cmd_save(rhd_call *c)
     if ((rc = rh_checkpoint_save(e->sim, e->meas, path, &meta, c->why, sizeof c->why)) < 0)
         return unpath(c, rc, path, name);
     rhd_log("saved checkpoint %s at step %ld", name, rhd_engine_step(e));
+    if (files.rec) files.rec_others = data_usage(e, files.rec_path);
     proto_ok_begin(c->out);
     proto_kv_str(c->out, "file", name);
     return rhd_ok_end(c);
@@ -307,7 +426,7 @@ int rhd_cmd_load(rhd_call *c)
     /* the old sample goes: its programme ends, a recording of it stops */
     rhd_engine_prog_end(e, "load");
     int recording = files.rec != NULL;
-    stop_recording(e, "load", NULL, 0);
+    stop_recording(e, "load", NULL, 0, NULL);
     e->threads = rh_sim_set_threads(fresh, e->cfg->threads);
     rh_sim_free(e->sim);
     e->sim = fresh;
@@ -351,8 +470,11 @@ int rhd_cmd_export_lammps(rhd_call *c)
     char path[4096];
     int rc = resolve(c, name, path, sizeof path);
     if (rc < 0) return rc;
+    long long need = (long long)LMP_BYTES_PER_DISK * rh_sim_params(c->e->sim)->n + 4096;
+    if ((rc = quota_check(c, need, "the data file")) < 0) return rc;
     if ((rc = rh_lammps_write(c->e->sim, path, c->why, sizeof c->why)) < 0)
         return unpath(c, rc, path, name);
+    if (files.rec) files.rec_others = data_usage(c->e, files.rec_path);
     proto_ok_begin(c->out);
     proto_kv_str(c->out, "file", name);
     return rhd_ok_end(c);
@@ -369,7 +491,7 @@ int rhd_cmd_import_lammps(rhd_call *c)
         return unpath(c, rc, path, name);
     /* a new configuration at step 0: like prepare */
     int recording = files.rec != NULL;
-    stop_recording(e, "import-lammps", NULL, 0);
+    stop_recording(e, "import-lammps", NULL, 0, NULL);
     int stopped = rhd_engine_changed(e, "import-lammps", 1);
     rh_view v;
     rh_sim_view(e->sim, &v);

@@ -40,6 +40,25 @@ int rhd_cmd_quit(rhd_call *c)
     return rhd_ok_end(c);
 }
 
+/* The loop thread checks the token (server.c) and hands over only its verdict. */
+int rhd_cmd_auth(rhd_call *c)
+{
+    switch (c->peer->auth) {
+    case 'o':
+        proto_ok_begin(c->out);
+        proto_kv_long(c->out, "auth", 1);
+        return rhd_ok_end(c);
+    case 'n':
+        snprintf(c->why, sizeof c->why,
+                 "this daemon has no token: it listens on TCP only with --tcp, and its Unix "
+                 "socket needs none");
+        return RH_ESTATE;
+    default:
+        snprintf(c->why, sizeof c->why, "wrong token");
+        return RH_EPERM;
+    }
+}
+
 int rhd_cmd_shutdown(rhd_call *c)
 {
     proto_ok_begin(c->out);

@@ -49,7 +49,8 @@ int rhd_tcp_parse(const char *spec, struct sockaddr_storage *addr, char *why, si
     }
     if (!loopback) {
         snprintf(why, whylen,
-                 "--tcp %.80s: refusing a non-loopback address (rheod has no authentication; "
+                 "--tcp %.80s: refusing a non-loopback address (a token over plain TCP is no "
+                 "protection on a network; "
                  "use 127.0.0.1 or [::1])",
                  spec);
         return RHD_EXIT_USAGE;

@@ -1,5 +1,6 @@
 /* The listening sockets: a Unix socket only its owner can use, and optionally TCP on a
- * loopback address (rheod has no authentication, so nothing else is accepted). */
+ * loopback address (its clients authenticate with a token, which over a network would
+ * travel in clear: nothing but loopback is accepted). */
 #ifndef RHD_LISTEN_H
 #define RHD_LISTEN_H
 

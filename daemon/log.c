@@ -2,6 +2,7 @@
 
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/time.h>
 #include <time.h>
@@ -10,6 +11,7 @@
 
 static FILE *log_fp;
 static int log_owned;
+static char *log_path; /* the --log file, for rhd_log_reopen */
 static uv_mutex_t log_mu;
 static int log_ready;
 
@@ -22,6 +24,13 @@ int rhd_log_open(const char *path)
     if (path) {
         FILE *fp = fopen(path, "a");
         if (!fp) return -1;
+        char *copy = strdup(path);
+        if (!copy) {
+            fclose(fp);
+            return -1;
+        }
+        free(log_path);
+        log_path = copy;
         log_fp = fp;
         log_owned = 1;
     } else {
@@ -31,8 +40,23 @@ int rhd_log_open(const char *path)
     return 0;
 }
 
+int rhd_log_reopen(void)
+{
+    if (!log_owned || !log_path) return 1; /* stderr stays stderr */
+    FILE *fp = fopen(log_path, "a");
+    if (!fp) return -1;
+    uv_mutex_lock(&log_mu);
+    FILE *old = log_fp;
+    log_fp = fp;
+    uv_mutex_unlock(&log_mu);
+    fclose(old);
+    return 0;
+}
+
 void rhd_log_close(void)
 {
+    free(log_path);
+    log_path = NULL;
     if (log_owned && log_fp) fclose(log_fp);
     log_fp = NULL;
     log_owned = 0;
@@ -58,8 +82,8 @@ void rhd_log(const char *fmt, ...)
     char stamp[40];
     strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%S", &tm);
 
-    FILE *fp = log_fp ? log_fp : stderr;
     if (log_ready) uv_mutex_lock(&log_mu);
+    FILE *fp = log_fp ? log_fp : stderr; /* under the lock: SIGHUP may swap it */
     fprintf(fp, "%s.%03ldZ rheod[%ld]: %s\n", stamp, (long)(tv.tv_usec / 1000), (long)getpid(),
             msg);
     fflush(fp);

@@ -9,6 +9,9 @@
 /* NULL: stderr.  Returns 0, or -1 with errno set when the file cannot be opened. */
 int rhd_log_open(const char *path);
 void rhd_log_close(void);
+/* Opens the --log file again by its name (after logrotate moved it): 0, or -1 with errno
+ * set (the old file is kept then); 1 when logging to stderr (nothing to do). */
+int rhd_log_reopen(void);
 void rhd_log(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 /* Copies at most max bytes of text[0..len) into dst[size] with every byte outside
  * 0x20..0x7e shown as '?' and "..." appended when cut: user text is safe to log. */

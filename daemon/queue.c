@@ -16,6 +16,13 @@ int rhd_queues_init(rhd_queues *q)
         uv_mutex_destroy(&q->in_mu);
         return -1;
     }
+    if (uv_mutex_init(&q->snap_mu) < 0) {
+        uv_mutex_destroy(&q->out_mu);
+        uv_cond_destroy(&q->in_cv);
+        uv_mutex_destroy(&q->in_mu);
+        return -1;
+    }
+    atomic_init(&q->busy, 0);
     atomic_init(&q->in_count, 0);
     atomic_init(&q->out_records, 0);
     atomic_init(&q->nclients, 0);
@@ -34,6 +41,9 @@ void rhd_queues_destroy(rhd_queues *q)
     }
     q->in_head = q->in_tail = NULL;
     q->out_head = q->out_tail = NULL;
+    free(q->snap);
+    q->snap = NULL;
+    uv_mutex_destroy(&q->snap_mu);
     uv_mutex_destroy(&q->out_mu);
     uv_cond_destroy(&q->in_cv);
     uv_mutex_destroy(&q->in_mu);

@@ -26,6 +26,9 @@ enum rhd_msg_kind {
     RHD_MSG_EOF,      /* the client will send nothing more: close it after its replies */
     RHD_MSG_GONE,     /* the connection is closed: forget the client */
     RHD_MSG_SHUTDOWN, /* SIGINT/SIGTERM: finish the step, then exit */
+    RHD_MSG_AUTH,     /* `auth TOKEN`, checked by the loop: line is "ok", "bad" or "none" */
+    RHD_MSG_STALLED,  /* the client's record queue is full: take no records for it */
+    RHD_MSG_DRAINED,  /* ... and has drained to half: records again */
 };
 
 typedef struct rhd_msg {
@@ -68,6 +71,15 @@ typedef struct rhd_queues {
     uv_async_t *wake;        /* the loop's async handle; NULL until the loop sets it */
 
     atomic_int nclients; /* connected clients, kept by the loop, shown by `status` */
+
+    /* While the simulation thread runs a command that may take long (set-n, prepare,
+     * set-phi, ...), busy is 1 and snap holds the `status` reply of the moment before it
+     * began (busy=NAME): the loop answers a client's `status` from it, if that client has
+     * no command of its own in the engine (its order is kept). */
+    atomic_int busy;
+    uv_mutex_t snap_mu;
+    char *snap;
+    size_t snap_len;
 } rhd_queues;
 
 int rhd_queues_init(rhd_queues *q);

@@ -5,6 +5,8 @@
 #include "server.h"
 
 #include <arpa/inet.h>
+#include <errno.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,8 +16,8 @@
 #include "line.h"
 #include "listen.h"
 #include "log.h"
-#include "streams.h"
 #include "parse.h"
+#include "streams.h"
 
 #define READ_BUF  65536
 #define BATCH     64          /* blobs per uv_write */
@@ -33,11 +35,13 @@ struct rhd_server {
     struct stat socket_st;
     int socket_bound;
     uv_async_t wake;
-    uv_signal_t sigint, sigterm;
+    uv_signal_t sigs[RHD_MAX_SIGNALS]; /* the signals caught (rhd_server_init) */
+    int nsigs;
     uv_timer_t linger;
     int handles_open; /* wake, signals and timer are initialised */
     int linger_closed;
     uv_thread_t *engine;
+    char *token; /* what `auth` must give on TCP; NULL without --tcp */
     int stopping;
     rhd_client *clients;
     int nclients;
@@ -64,6 +68,8 @@ struct rhd_client {
     int writes;   /* uv_write requests in flight */
     int inflight; /* commands handed to the engine and not yet answered */
     int counted;  /* counts as a client (not one turned away) */
+    int tcp;      /* came over TCP: must authenticate before anything else */
+    int authed;   /* gave the token (`auth`) */
     int reading, eof_seen, eof_posted, finishing, shut, closing;
     rhd_client *prev, *next;
 };
@@ -260,8 +266,28 @@ static void push_dropped(rhd_client *c)
     rhd_blob *b = rhd_blob_new(c->id, RHD_OUT_EVENT, line, (size_t)n);
     if (!b) return; /* told later */
     c->dropped = 0;
-    c->dropping = 0;
     queue_append(c, b);
+}
+
+/* The record queue's state with hysteresis: full at RHD_REC_MAX records or RHD_REC_BYTES,
+ * drained again at half of both.  The engine is told of each change, so that it takes no
+ * records for a client that is not reading (counted as dropped at the source: formatting,
+ * handing over and then dropping them would cost the loop thread, and with it every other
+ * client, the whole rate of the stream). */
+static void set_dropping(rhd_client *c, int on)
+{
+    if (c->dropping == on) return;
+    c->dropping = on;
+    post_msg(c, on ? RHD_MSG_STALLED : RHD_MSG_DRAINED, NULL, 0);
+}
+
+static void update_dropping(rhd_client *c)
+{
+    if (!c->counted || c->closing) return;
+    if (c->q_records >= RHD_REC_MAX || c->q_rec_bytes >= RHD_REC_BYTES)
+        set_dropping(c, 1);
+    else if (c->q_records <= RHD_REC_MAX / 2 && c->q_rec_bytes <= RHD_REC_BYTES / 2)
+        set_dropping(c, 0);
 }
 
 static void client_flush(rhd_client *c)
@@ -295,6 +321,7 @@ static void client_flush(rhd_client *c)
             return;
         }
         c->writes++;
+        if (c->dropping) update_dropping(c);
     }
 }
 
@@ -308,10 +335,7 @@ static void client_push(rhd_client *c, rhd_blob *b)
     }
     if (b->kind == RHD_OUT_RECORD) {
         c->dropped += b->dropped;
-        if (c->q_records >= RHD_REC_MAX || c->q_rec_bytes >= RHD_REC_BYTES)
-            c->dropping = 1;
-        else if (c->q_records <= RHD_REC_MAX / 2 && c->q_rec_bytes <= RHD_REC_BYTES / 2)
-            c->dropping = 0;
+        update_dropping(c);
         if (c->dropping) {
             c->dropped += b->nrec;
             free(b);
@@ -320,6 +344,7 @@ static void client_push(rhd_client *c, rhd_blob *b)
         if (c->dropped) push_dropped(c);
         queue_append(c, b);
     } else {
+        if (c->dropped) push_dropped(c); /* the count comes before the next line */
         queue_append(c, b);
         if (c->q_reply_bytes > RHD_REPLY_HARD) {
             rhd_log("client %llu: over %d bytes of unread replies, disconnecting",
@@ -353,6 +378,139 @@ static void on_alloc(uv_handle_t *h, size_t suggested, uv_buf_t *buf)
 
 static void on_read(uv_stream_t *st, ssize_t nread, const uv_buf_t *buf);
 
+static void on_wake(uv_async_t *h);
+
+/* ---- TCP: authentication, and no cross-protocol requests ---- */
+
+/* Whether a line is one of an HTTP request: a request line ("GET /", "POST / HTTP/1.1") or
+ * a header ("Host: ...": a first word ending in ':', which no command does).  A web page can
+ * make a local browser POST to a loopback port; its header lines would be unknown commands,
+ * and the body's lines real ones (redis closes such a connection at "POST" and "Host:"). */
+static int looks_http(const char *line, size_t len)
+{
+    static const char *const methods[] = {"GET ",     "POST ",  "PUT ",     "HEAD ",  "DELETE ",
+                                          "OPTIONS ", "PATCH ", "CONNECT ", "TRACE ", NULL};
+    for (int i = 0; methods[i]; i++) {
+        size_t n = strlen(methods[i]);
+        if (len >= n && memcmp(line, methods[i], n) == 0) return 1;
+    }
+    size_t i = 0;
+    while (i < len && (line[i] == '-' || (line[i] >= 'A' && line[i] <= 'Z') ||
+                       (line[i] >= 'a' && line[i] <= 'z') || (line[i] >= '0' && line[i] <= '9')))
+        i++;
+    if (i > 0 && i < len && line[i] == ':') return 1;
+    return len >= 9 && memcmp(line + len - 9, " HTTP/1.", 8) == 0;
+}
+
+/* The first word of line is `auth`: sets *tok, *toklen to the second (empty if none). */
+static int is_auth(const char *line, size_t len, const char **tok, size_t *toklen)
+{
+    size_t i = 0;
+    while (i < len && (line[i] == ' ' || line[i] == '\t'))
+        i++;
+    if (len - i < 4 || memcmp(line + i, "auth", 4) != 0) return 0;
+    i += 4;
+    if (i < len && line[i] != ' ' && line[i] != '\t') return 0;
+    while (i < len && (line[i] == ' ' || line[i] == '\t'))
+        i++;
+    size_t j = i;
+    while (j < len && line[j] != ' ' && line[j] != '\t')
+        j++;
+    size_t k = j;
+    while (k < len && (line[k] == ' ' || line[k] == '\t'))
+        k++;
+    *tok = line + i;
+    *toklen = k < len ? (size_t)-1 : j - i; /* more than one word: never the token */
+    return 1;
+}
+
+/* Compares in time independent of where the first difference is. */
+static int token_equal(const char *a, size_t alen, const char *b)
+{
+    size_t blen = strlen(b);
+    unsigned char d = alen != blen;
+    for (size_t i = 0; i < blen; i++)
+        d |= (unsigned char)(b[i] ^ (i < alen ? a[i] : 0));
+    return d == 0;
+}
+
+/* A reply the loop gives itself, to a client with no command in the engine (so it keeps
+ * its place in the client's order). */
+static void loop_reply(rhd_client *c, int code, const char *msg)
+{
+    char line[256];
+    int n = snprintf(line, sizeof line, "err %s %s\n", rh_err_word(code), msg);
+    client_push(c, rhd_blob_new(c->id, RHD_OUT_REPLY, line, (size_t)n));
+}
+
+/* Handles a line that the engine must not see as it is.  Returns 1 when it was handled
+ * here (nothing to post), -1 when the client was closed, 0 to post it as usual. */
+static int gate_line(rhd_client *c, const char *line, size_t len)
+{
+    rhd_server *s = c->srv;
+    if (c->tcp && looks_http(line, len)) {
+        char clean[128];
+        rhd_log_clean(clean, sizeof clean, line, len, 80);
+        rhd_log("client %llu (tcp): '%s' looks like HTTP: likely a cross-protocol attack "
+                "(a web page making a browser talk to this port); connection closed",
+                (unsigned long long)c->id, clean);
+        client_close(c);
+        return -1;
+    }
+    const char *tok;
+    size_t toklen;
+    if (is_auth(line, len, &tok, &toklen)) {
+        int good = s->token && toklen != (size_t)-1 && token_equal(tok, toklen, s->token);
+        rhd_log("client %llu > auth ...: %s", (unsigned long long)c->id,
+                good       ? "accepted"
+                : s->token ? "wrong token"
+                           : "no token configured");
+        if (c->tcp && !c->authed && !good) {
+            loop_reply(c, RH_EPERM, "wrong token: closing the connection");
+            client_finish(c);
+            return -1;
+        }
+        if (good) c->authed = 1;
+        post_msg(c, RHD_MSG_AUTH, good ? "ok" : s->token ? "bad" : "none", good ? 2 : 4);
+        if (c->closing) return -1;
+        c->inflight++;
+        return 1;
+    }
+    if (!(c->tcp && !c->authed) && c->inflight == 0 && atomic_load(&s->q->busy)) {
+        /* `status` while a long command runs: from the snapshot the engine left */
+        size_t i = 0, n = len;
+        while (i < n && (line[i] == ' ' || line[i] == '\t'))
+            i++;
+        while (n > i && (line[n - 1] == ' ' || line[n - 1] == '\t'))
+            n--;
+        if (n - i == 6 && memcmp(line + i, "status", 6) == 0) {
+            rhd_blob *b = NULL;
+            uv_mutex_lock(&s->q->snap_mu);
+            if (s->q->snap && atomic_load(&s->q->busy))
+                b = rhd_blob_new(c->id, RHD_OUT_REPLY, s->q->snap, s->q->snap_len);
+            uv_mutex_unlock(&s->q->snap_mu);
+            if (b) {
+                rhd_log("client %llu > status (answered by the loop: a long command runs)",
+                        (unsigned long long)c->id);
+                on_wake(&s->wake); /* records of the steps before it come first */
+                if (c->closing) {
+                    free(b);
+                    return -1;
+                }
+                client_push(c, b);
+                return c->finishing ? -1 : 1; /* the daemon may have begun to stop */
+            }
+        }
+    }
+    if (c->tcp && !c->authed) {
+        loop_reply(c, RH_EAUTH,
+                   "authenticate first: auth TOKEN (the token is in the file the daemon "
+                   "names in its log, or the one given with --token-file)");
+        return 1;
+    }
+    return 0;
+}
+
 /* Hands the complete lines of the reader to the engine while the client is not throttled,
  * then starts or stops reading to match. */
 static void client_pump(rhd_client *c)
@@ -373,6 +531,9 @@ static void client_pump(rhd_client *c)
             post_msg(c, RHD_MSG_TOOLONG, NULL, 0);
         } else {
             if (is_blank_line(line, len)) continue;
+            int g = gate_line(c, line, len);
+            if (g < 0) return;
+            if (g > 0) continue;
             char clean[256];
             rhd_log_clean(clean, sizeof clean, line, len, 200);
             rhd_log("client %llu > %s", (unsigned long long)c->id, clean);
@@ -473,6 +634,7 @@ static void on_connection(uv_stream_t *server, int status)
         return;
     }
     c->counted = 1;
+    c->tcp = tcp;
     atomic_fetch_add(&s->q->nclients, 1);
     rhd_log("client %llu connected (%s)", (unsigned long long)c->id, tcp ? "tcp" : "unix");
     client_pump(c);
@@ -524,7 +686,18 @@ static void on_wake(uv_async_t *h)
     rhd_blob *b = rhd_outbox_take(s->q);
     while (b) {
         rhd_blob *next = b->next;
-        if (b->kind == RHD_OUT_RECORD && b->raw) b = rhd_streams_render(b);
+        if (b->kind == RHD_OUT_RECORD && b->raw) {
+            /* records for a client that is gone or not reading are not formatted: those
+             * already under way when it filled up are counted as dropped here */
+            rhd_client *c = client_find(s, b->client);
+            if (!c || c->closing || c->shut || c->dropping) {
+                if (c) c->dropped += b->dropped + b->nrec;
+                free(b);
+                b = NULL;
+            } else {
+                b = rhd_streams_render(b);
+            }
+        }
         if (b) deliver(s, b);
         b = next;
     }
@@ -532,11 +705,62 @@ static void on_wake(uv_async_t *h)
 
 /* ---- signals and the end ---- */
 
+static const char *signal_name(int signum, char *buf, size_t len)
+{
+    switch (signum) {
+    case SIGINT:
+        return "SIGINT";
+    case SIGTERM:
+        return "SIGTERM";
+    case SIGQUIT:
+        return "SIGQUIT";
+    case SIGHUP:
+        return "SIGHUP";
+    case SIGALRM:
+        return "SIGALRM";
+    case SIGVTALRM:
+        return "SIGVTALRM";
+    case SIGPROF:
+        return "SIGPROF";
+    case SIGXCPU:
+        return "SIGXCPU";
+    case SIGPWR:
+        return "SIGPWR";
+    case SIGIO:
+        return "SIGIO";
+    case SIGSTKFLT:
+        return "SIGSTKFLT";
+    }
+    if (signum >= SIGRTMIN && signum <= SIGRTMAX) {
+        snprintf(buf, len, "SIGRTMIN+%d", signum - SIGRTMIN);
+        return buf;
+    }
+    snprintf(buf, len, "signal %d", signum);
+    return buf;
+}
+
+/* Every signal whose default is to end the process and that can be caught ends it the way
+ * SIGTERM does (the step finishes, waits are answered, `event shutdown`, recordings closed,
+ * the socket removed), except SIGHUP, which reopens the log (logrotate's convention; the
+ * run and a recording go on).  SIGPIPE, SIGXFSZ (a write past RLIMIT_FSIZE fails with EFBIG
+ * instead), SIGUSR1 and SIGUSR2 are ignored (main.c).  The faults (SIGSEGV, SIGBUS, SIGFPE,
+ * SIGILL, SIGABRT, SIGSYS, SIGTRAP) keep their default: after one there is nothing to trust. */
 static void on_signal(uv_signal_t *h, int signum)
 {
     rhd_server *s = h->data;
-    rhd_log("%s received: stopping after the current step",
-            signum == SIGINT ? "SIGINT" : "SIGTERM");
+    char buf[32];
+    const char *name = signal_name(signum, buf, sizeof buf);
+    if (signum == SIGHUP) {
+        int rc = rhd_log_reopen();
+        if (rc < 0)
+            rhd_log("SIGHUP received: cannot reopen the log (%s): still writing the old one",
+                    strerror(errno));
+        else
+            rhd_log("SIGHUP received: %s",
+                    rc ? "logging to stderr, nothing to reopen" : "log reopened");
+        return;
+    }
+    rhd_log("%s received: stopping after the current step", name);
     rhd_msg *m = rhd_msg_new(RHD_ALL_CLIENTS, RHD_MSG_SHUTDOWN, NULL, 0);
     if (m) rhd_inbox_post(s->q, m);
 }
@@ -560,8 +784,9 @@ static void close_handles(rhd_server *s)
         s->q->wake = NULL;
         uv_mutex_unlock(&s->q->out_mu);
         uv_close((uv_handle_t *)&s->wake, NULL);
-        uv_close((uv_handle_t *)&s->sigint, NULL);
-        uv_close((uv_handle_t *)&s->sigterm, NULL);
+        for (int i = 0; i < s->nsigs; i++)
+            uv_close((uv_handle_t *)&s->sigs[i], NULL);
+        s->nsigs = 0;
         s->handles_open = 0;
     }
 }
@@ -600,11 +825,11 @@ static int fail(rhd_server *s, int status)
 }
 
 int rhd_server_init(rhd_server **out, uv_loop_t *loop, rhd_queues *q, const char *socket_path,
-                    const struct sockaddr *tcp, char *why, size_t whylen)
+                    const struct sockaddr *tcp, const char *token, char *why, size_t whylen)
 {
     rhd_server *s = calloc(1, sizeof *s);
     *out = s;
-    if (!s || !(s->socket_path = strdup(socket_path))) {
+    if (!s || !(s->socket_path = strdup(socket_path)) || (token && !(s->token = strdup(token)))) {
         snprintf(why, whylen, "out of memory");
         return RHD_EXIT_FAIL;
     }
@@ -614,9 +839,6 @@ int rhd_server_init(rhd_server **out, uv_loop_t *loop, rhd_queues *q, const char
     s->linger.data = s;
     uv_async_init(loop, &s->wake, on_wake);
     s->wake.data = s;
-    uv_signal_init(loop, &s->sigint);
-    uv_signal_init(loop, &s->sigterm);
-    s->sigint.data = s->sigterm.data = s;
     s->handles_open = 1;
 
     uv_pipe_init(loop, &s->unix_srv, 0);
@@ -658,8 +880,21 @@ int rhd_server_init(rhd_server **out, uv_loop_t *loop, rhd_queues *q, const char
         rhd_log("listening on tcp:%s:%d", name, port);
     }
 
-    uv_signal_start(&s->sigint, on_signal, SIGINT);
-    uv_signal_start(&s->sigterm, on_signal, SIGTERM);
+    int sigs[RHD_MAX_SIGNALS], nsigs = 0;
+    const int fixed[] = {SIGINT,  SIGTERM, SIGQUIT, SIGHUP, SIGALRM,  SIGVTALRM,
+                         SIGPROF, SIGXCPU, SIGPWR,  SIGIO,  SIGSTKFLT};
+    for (size_t i = 0; i < sizeof fixed / sizeof *fixed; i++)
+        sigs[nsigs++] = fixed[i];
+    for (int sig = SIGRTMIN; sig <= SIGRTMAX && nsigs < RHD_MAX_SIGNALS; sig++)
+        sigs[nsigs++] = sig;
+    for (int i = 0; i < nsigs; i++) {
+        uv_signal_t *h = &s->sigs[s->nsigs];
+        if (uv_signal_init(loop, h) < 0) continue;
+        h->data = s;
+        s->nsigs++;
+        if ((rc = uv_signal_start(h, on_signal, sigs[i])) < 0)
+            rhd_log("cannot catch signal %d: %s", sigs[i], uv_strerror(rc));
+    }
     uv_mutex_lock(&q->out_mu);
     q->wake = &s->wake;
     uv_mutex_unlock(&q->out_mu);
@@ -681,5 +916,7 @@ void rhd_server_free(rhd_server *s)
 {
     if (!s) return;
     free(s->socket_path);
+    if (s->token) memset(s->token, 0, strlen(s->token));
+    free(s->token);
     free(s);
 }

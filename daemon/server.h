@@ -26,14 +26,16 @@
 #define RHD_READ_PAUSE_BYTES (1024 * 1024)     /* unwritten replies that pause reading */
 #define RHD_REPLY_HARD       (8 * 1024 * 1024) /* unwritten replies that disconnect */
 #define RHD_LINGER_MS        2000              /* time clients get to drain at shutdown */
+#define RHD_MAX_SIGNALS      48                /* signals caught (server.c, on_signal) */
 
 typedef struct rhd_server rhd_server;
 
-/* Binds the Unix socket (and TCP when tcp is not NULL) and starts listening and handling
- * signals.  Returns 0, or an exit status (listen.h) with why set; on failure everything it
- * made is closed again and only rhd_server_free remains to be called. */
+/* Binds the Unix socket (and TCP when tcp is not NULL: its connections must give `auth
+ * token` before anything else) and starts listening and handling signals.  Returns 0, or an exit
+ * status (listen.h) with why set; on failure everything it made is closed again and only
+ * rhd_server_free remains to be called. */
 int rhd_server_init(rhd_server **out, uv_loop_t *loop, rhd_queues *q, const char *socket_path,
-                    const struct sockaddr *tcp, char *why, size_t whylen);
+                    const struct sockaddr *tcp, const char *token, char *why, size_t whylen);
 /* The engine thread is running: the server joins it when the engine says RHD_OUT_EXIT. */
 void rhd_server_engine_started(rhd_server *s, uv_thread_t *engine);
 /* Closes everything without an engine (its start failed); then run the loop to the end. */

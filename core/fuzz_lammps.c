@@ -1,0 +1,85 @@
+/* libFuzzer target for the LAMMPS data reader (lammps_data.c): the input is the file.  The
+ * sample has n = 12 and the default parameters (disc masses), as the seeds in
+ * tests/fuzz_corpus_lammps/ (written by rheod's export-lammps) do.  Besides memory errors
+ * and undefined behaviour it checks what the daemon relies on:
+ *   - a refusal always says why, and leaves the sample unprepared (as it was);
+ *   - an accepted configuration is one every command accepts (rh_config_check on the
+ *     wrapped state: finite, in the box, phi in its range), and writing it out and reading
+ *     it back gives the same configuration bit for bit. */
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "error.h"
+#include "lammps_data.h"
+#include "state.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+#define REQUIRE(c)                                                                                 \
+    do {                                                                                           \
+        if (!(c)) {                                                                                \
+            fprintf(stderr, "%s:%d: property failed: %s\n", __FILE__, __LINE__, #c);               \
+            abort();                                                                               \
+        }                                                                                          \
+    } while (0)
+
+static char in_path[64], out_path[64];
+
+static rh_sim *fresh(void)
+{
+    rh_params p;
+    rh_params_default(&p);
+    p.n = 12;
+    rh_sim *s = NULL;
+    char why[256];
+    REQUIRE(rh_sim_new(&s, &p, why, sizeof why) == 0);
+    return s;
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    if (!in_path[0]) {
+        snprintf(in_path, sizeof in_path, "/tmp/rheod-fuzz-lammps.%ld.data", (long)getpid());
+        snprintf(out_path, sizeof out_path, "/tmp/rheod-fuzz-lammps.%ld.out", (long)getpid());
+    }
+    FILE *f = fopen(in_path, "wb");
+    REQUIRE(f);
+    REQUIRE(fwrite(data, 1, size, f) == size);
+    REQUIRE(fclose(f) == 0);
+
+    rh_sim *s = fresh();
+    char why[512] = "";
+    int rc = rh_lammps_read(s, in_path, why, sizeof why);
+    if (rc < 0) {
+        REQUIRE(why[0] != '\0');
+        REQUIRE(!rh_sim_prepared(s));
+        rh_sim_free(s);
+        return 0;
+    }
+    REQUIRE(rh_sim_prepared(s));
+    char w[256];
+    REQUIRE(rh_config_check(&s->p, s->n, s->L, s->x, s->y, s->rad, s->vx, s->vy, s->w, 1, NULL, w,
+                            sizeof w) == 0);
+    /* out and back in: the same configuration */
+    rh_sim *t = fresh();
+    REQUIRE(rh_lammps_write(s, out_path, why, sizeof why) == 0);
+    rc = rh_lammps_read(t, out_path, why, sizeof why);
+    if (rc != 0) fprintf(stderr, "re-reading what was written: %s\n", why);
+    REQUIRE(rc == 0);
+    REQUIRE(t->L == s->L);
+    long slot_of[12]; /* the disks by tag: a neighbour-list build reorders the slots */
+    for (long k = 0; k < t->n; k++)
+        slot_of[t->tag[k]] = k;
+    for (long i = 0; i < s->n; i++) {
+        long j = slot_of[s->tag[i]];
+        REQUIRE(t->x[j] == s->x[i] && t->y[j] == s->y[i] && t->rad[j] == s->rad[i]);
+        REQUIRE(t->vx[j] == s->vx[i] && t->vy[j] == s->vy[i] && t->w[j] == s->w[i]);
+    }
+    unlink(out_path);
+    rh_sim_free(t);
+    rh_sim_free(s);
+    return 0;
+}
