@@ -235,6 +235,69 @@ int rh_corr_minimum(const double *x, const double *C, const double *err, int n, 
     return 0;
 }
 
+/* ---- integral length ------------------------------------------------------------ */
+
+int rh_corr_int_length(const double *x, const double *C, const double *err, int n, double xmin,
+                       rh_xi_int *out)
+{
+    memset(out, 0, sizeof *out);
+    if (n < 1 || !x || !C || !err) return RH_EINVAL;
+    /* usable points, point 0 first */
+    int *idx = malloc((size_t)n * sizeof *idx);
+    double *dI = calloc((size_t)n, sizeof *dI); /* d xi_int / d C_i */
+    if (!idx || !dI) {
+        free(idx);
+        free(dI);
+        return RH_ENOMEM;
+    }
+    int m = 0;
+    idx[m++] = 0;
+    for (int i = 1; i < n; i++)
+        if (x[i] >= xmin && isfinite(x[i]) && isfinite(C[i]) && err[i] > 0 && isfinite(err[i]) &&
+            x[i] > x[idx[m - 1]])
+            idx[m++] = i;
+    out->npoints = m;
+    if (m < 2) {
+        free(idx);
+        free(dI);
+        out->npoints = 0;
+        return RH_ERANGE;
+    }
+    double I = 0;
+    int k;
+    for (k = 1; k < m; k++) {
+        int a = idx[k - 1], b = idx[k];
+        double h = x[b] - x[a];
+        if (!(C[b] > 0)) {
+            /* the zero between a (C > 0) and b (C <= 0) */
+            double Ca = C[a], Cb = C[b], d = Ca - Cb;
+            double x0 = x[a] + Ca * h / d;
+            I += 0.5 * Ca * (x0 - x[a]);
+            dI[a] += 0.5 * h * Ca * (Ca - 2 * Cb) / (d * d);
+            dI[b] += 0.5 * h * Ca * Ca / (d * d);
+            double ea = a == 0 ? 0 : err[a], eb = err[b];
+            out->has_zero = 1;
+            out->x_zero = x0;
+            /* dx0/dCa = -h Cb / d^2, dx0/dCb = h Ca / d^2 */
+            out->x_zero_err = h / (d * d) * sqrt(Cb * Cb * ea * ea + Ca * Ca * eb * eb);
+            break;
+        }
+        I += 0.5 * h * (C[a] + C[b]);
+        dI[a] += 0.5 * h;
+        dI[b] += 0.5 * h;
+    }
+    double v = 0;
+    for (int j = 1; j < m; j++) {
+        int i = idx[j];
+        v += dI[i] * dI[i] * err[i] * err[i];
+    }
+    out->xi_int = I;
+    out->xi_int_err = sqrt(v);
+    free(idx);
+    free(dI);
+    return 0;
+}
+
 /* ---- two-exponential fit -------------------------------------------------------------- */
 
 typedef struct fit_data {

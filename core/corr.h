@@ -88,4 +88,24 @@ int rh_corr_fit_xi(const double *x, const double *C, const double *err, int n, d
 int rh_corr_minimum(const double *x, const double *C, const double *err, int n, double xmin,
                     double *x_min, double *C_min);
 
+/* A length that exists wherever C decays, fit or no fit: the integral of the curve from
+ * x = 0 (C = 1) up to its first zero, and that zero.  Points used: point 0 and those with
+ * x >= xmin and err > 0, in order.  The curve is integrated by the trapezoid rule; at the
+ * first point with C <= 0 the zero is interpolated linearly from the point before, and
+ * the last piece is the triangle up to it.  Errors by propagating err to first order
+ * (exact derivatives of the trapezoid sum and the interpolation), the points taken as
+ * independent: like err itself, a lower bound when the samples or bins are correlated. */
+typedef struct rh_xi_int {
+    int npoints;               /* points used, point 0 included */
+    int has_zero;              /* 1: C crosses zero inside the range; 0: the integral runs to the
+                                * last point, a lower bound of the length */
+    double x_zero, x_zero_err; /* the first zero (0 without one) */
+    double xi_int, xi_int_err; /* integral length */
+} rh_xi_int;
+
+/* 0, or RH_ERANGE when no pair point is usable (out zeroed); RH_EINVAL for bad
+ * arguments.  x[0] must be 0 and C[0] = 1, as rh_corr_result gives. */
+int rh_corr_int_length(const double *x, const double *C, const double *err, int n, double xmin,
+                       rh_xi_int *out);
+
 #endif

@@ -17,6 +17,7 @@
 #include <gsl/gsl_statistics_double.h>
 
 #include "error.h"
+#include "stats.h"
 
 #define RH_HIST_MAX_BINS 1000000
 #define EM_MAX_ITER      500
@@ -330,11 +331,14 @@ static double mix_density(const mix2 *m, double z)
 }
 
 /* Relative depth of the dip of the mixture density between its two means; the modes of a
- * two-Gaussian mixture lie between the means, so a grid there finds them. */
-static double mix_valley(const mix2 *m)
+ * two-Gaussian mixture lie between the means, so a grid there finds them.  A dip strictly
+ * inside, lower than a maximum on each side, means the density has two local maxima; their
+ * positions and the dip's are returned (z units) for the check against the data. */
+static double mix_valley(const mix2 *m, double *zpeak1, double *zdip, double *zpeak2)
 {
     enum { G = 1024 };
     double a = m->mu1 < m->mu2 ? m->mu1 : m->mu2, b = m->mu1 < m->mu2 ? m->mu2 : m->mu1;
+    *zpeak1 = *zdip = *zpeak2 = a;
     if (!(b > a)) return 0;
     double p[G];
     for (int i = 0; i < G; i++)
@@ -343,13 +347,58 @@ static double mix_valley(const mix2 *m)
     for (int i = 1; i < G; i++)
         if (p[i] < p[imin]) imin = i;
     if (imin == 0 || imin == G - 1) return 0;
-    double left = 0, right = 0;
+    int il = 0, ir = imin + 1;
     for (int i = 0; i < imin; i++)
-        left = p[i] > left ? p[i] : left;
+        if (p[i] > p[il]) il = i;
     for (int i = imin + 1; i < G; i++)
-        right = p[i] > right ? p[i] : right;
-    double lower = left < right ? left : right;
-    return lower > p[imin] ? 1 - p[imin] / lower : 0;
+        if (p[i] > p[ir]) ir = i;
+    double lower = p[il] < p[ir] ? p[il] : p[ir];
+    if (!(lower > p[imin])) return 0;
+    *zpeak1 = a + (b - a) * il / (G - 1);
+    *zdip = a + (b - a) * imin / (G - 1);
+    *zpeak2 = a + (b - a) * ir / (G - 1);
+    return 1 - p[imin] / lower;
+}
+
+/* The dip seen in the data themselves: samples within +-h of the dip against those within
+ * +-h of each fitted peak, h a quarter of the narrower width (at most a sixth of the peak
+ * separation, so the windows never overlap).  Returns the significance in standard
+ * deviations (Poisson) by which the dip window holds fewer samples than the emptier peak
+ * window; negative when it holds more. */
+static double data_dip(const double *z, size_t m, const mix2 *mx, double zp1, double zd, double zp2)
+{
+    double smin = mx->s1 < mx->s2 ? mx->s1 : mx->s2;
+    double h = 0.25 * smin, hs = (zp2 - zp1) / 6;
+    if (hs < h) h = hs;
+    if (!(h > 0)) return 0;
+    double n1 = 0, nd = 0, n2 = 0;
+    for (size_t i = 0; i < m; i++) {
+        if (fabs(z[i] - zp1) < h) n1++;
+        if (fabs(z[i] - zd) < h) nd++;
+        if (fabs(z[i] - zp2) < h) n2++;
+    }
+    double np = n1 < n2 ? n1 : n2;
+    return np + nd > 0 ? (np - nd) / sqrt(np + nd) : 0;
+}
+
+/* Integrated correlation time, in the order given (a time series), of the samples' offsets
+ * from the mean of the component each most likely belongs to: the correlation within a
+ * state, which makes a short window's histogram lumpy, without the switching between the
+ * states, which is the bimodality itself.  At least 1/2. */
+static double within_tau(const double *x, size_t n, int logspace, double mean, double sd,
+                         const mix2 *m)
+{
+    rh_block blk;
+    rh_block_res br;
+    rh_block_init(&blk);
+    for (size_t i = 0; i < n; i++) {
+        double v = x[i];
+        if (!isfinite(v) || (logspace && v <= 0)) continue;
+        double z = ((logspace ? log(v) : v) - mean) / sd, l1, l2;
+        comp_logs(m, z, &l1, &l2);
+        rh_block_add(&blk, z - (l1 >= l2 ? m->mu1 : m->mu2));
+    }
+    return rh_block_result(&blk, &br) == 0 && br.tau_int > 0.5 ? br.tau_int : 0.5;
 }
 
 int rh_bimodal_fit(const double *x, size_t n, int flags, rh_bimodal *out)
@@ -387,7 +436,6 @@ int rh_bimodal_fit(const double *x, size_t n, int flags, rh_bimodal *out)
     double nn = (double)m;
     out->bc =
         (out->skew * out->skew + 1) / (out->kurt + 3 * (nn - 1) * (nn - 1) / ((nn - 2) * (nn - 3)));
-
     /* Everything below runs on z = (x - mean)/sd. */
     double zlo = INFINITY, zhi = -INFINITY;
     for (size_t i = 0; i < m; i++) {
@@ -456,9 +504,24 @@ int rh_bimodal_fit(const double *x, size_t n, int flags, rh_bimodal *out)
         out->bimodal = 0;
     } else {
         out->ashman_d = fabs(mx.mu1 - mx.mu2) * sqrt(2.0) / sqrt(mx.s1 * mx.s1 + mx.s2 * mx.s2);
-        out->valley = mix_valley(&mx);
+        double zp1, zd, zp2;
+        out->tau_int = within_tau(x, n, logspace, mean, sd, &mx);
+        out->n_eff = nn / (2 * out->tau_int);
+        out->valley = mix_valley(&mx, &zp1, &zd, &zp2);
+        out->modes = out->valley > 0 ? 2 : 1;
+        out->dip_sig =
+            out->modes == 2 ? data_dip(z, m, &mx, zp1, zd, zp2) / sqrt(2 * out->tau_int) : 0;
+        if (out->modes == 2) {
+            out->x_dip = logspace ? exp(mean + sd * zd) : mean + sd * zd;
+            out->x_peak[0] = logspace ? exp(mean + sd * zp1) : mean + sd * zp1;
+            out->x_peak[1] = logspace ? exp(mean + sd * zp2) : mean + sd * zp2;
+        }
         double wmin = mx.w < 1 - mx.w ? mx.w : 1 - mx.w;
-        out->bimodal = out->ashman_d > 2 && wmin > 0.05 && out->bic2 < out->bic1;
+        /* Ashman's D > 2 alone does not make two modes when the weights differ (0.75 N(0,1)
+         * + 0.25 N(2.3,1) has D = 2.3 and one maximum): the fitted density must have two
+         * maxima, and the data a dip between them. */
+        out->bimodal = out->ashman_d > 2 && wmin > 0.05 && out->bic2 < out->bic1 &&
+                       out->modes == 2 && out->dip_sig > RH_BIMODAL_DIP_SIG;
     }
     free(z);
     return 0;

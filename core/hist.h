@@ -62,8 +62,29 @@ typedef struct rh_bimodal {
     double ashman_d;         /* |mu0-mu1| sqrt(2)/sqrt(sigma0^2+sigma1^2); > 2 separates cleanly */
     double valley;           /* 1 - p(dip)/p(lower peak) of the fitted mixture density, 0 when it
                               * has a single maximum */
-    int bimodal;             /* ashman_d > 2, both weights > 0.05 and bic2 < bic1 */
+    int modes;               /* local maxima of the fitted mixture density: 1 or 2 (0 when
+                              * the mixture degenerated to one Gaussian) */
+    double x_peak[2], x_dip; /* with modes == 2: the two maxima and the minimum between them,
+                              * in the units of x (log mode: back from ln x); else 0 */
+    double tau_int;          /* integrated correlation time, in the order given (a time
+                              * series), of each sample's offset from the mean of its more
+                              * likely component: the correlation within a state (blocking,
+                              * core/stats.h; 0.5 for independent samples; 0 when the mixture
+                              * degenerated) */
+    double n_eff;            /* n / (2 tau_int): the independent samples they are worth (0
+                              * when the mixture degenerated) */
+    double dip_sig;          /* with modes == 2: how many Poisson standard deviations fewer
+                              * samples lie within a quarter width of the dip than within the
+                              * same distance of the emptier peak, the counts deflated by
+                              * 2 tau_int (a short window of a correlated series is lumpy,
+                              * while switching between the states is no reason to doubt a
+                              * dip); else 0 */
+    int bimodal;             /* ashman_d > 2, both weights > 0.05, bic2 < bic1, modes == 2
+                              * and dip_sig > RH_BIMODAL_DIP_SIG */
 } rh_bimodal;
+
+/* Significance the data's dip must reach for a bimodal verdict. */
+#define RH_BIMODAL_DIP_SIG 3.0
 
 /* flags: 0 or RH_BIMODAL_LOG.  RH_ERANGE with fewer than 8 usable samples or zero variance
  * (out then holds the counts and zeros), RH_ENOMEM.  Costs O(n) plus O(min(n, 16384)) per

@@ -8,6 +8,7 @@
 #include "measure.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -31,7 +32,13 @@ typedef struct meas_fixed {
     int corr_on;
     long corr_every;
     rh_corr corr;
+    /* Since blob version 4 (appended, so a version 3 blob is this struct's prefix): the
+     * cross terms of sxy with p and with the rate, for the errors of mu_eff and eta. */
+    rh_block_cross x_sxy_p, x_sxy_rate;
 } meas_fixed;
+
+/* Size of meas_fixed in blob version 3, before the cross terms. */
+#define MEAS_FIXED_V3 offsetof(meas_fixed, x_sxy_p)
 
 struct rh_meas {
     meas_fixed f;
@@ -80,6 +87,8 @@ void rh_meas_reset(rh_meas *m, const rh_sim *s)
 {
     const rh_obs *o = rh_sim_obs(s);
     for (int i = 0; i < B_COUNT; i++) rh_block_reset(&m->f.b[i]);
+    memset(&m->f.x_sxy_p, 0, sizeof m->f.x_sxy_p);
+    memset(&m->f.x_sxy_rate, 0, sizeof m->f.x_sxy_rate);
     for (int i = 0; i < RH_SERIES_COUNT; i++) rh_series_clear(&m->series[i]);
     m->f.strain0 = o->strain;
     m->f.time0 = o->time;
@@ -99,6 +108,11 @@ void rh_meas_update(rh_meas *m, const rh_sim *s)
     double v[B_COUNT] = {o->sxy,  o->p,         o->n1,          o->gdot,
                          o->power, o->diss_drag, o->diss_dashpot, o->diss_fric,
                          o->z,     o->frac_slide, o->dv2};
+    if (isfinite(v[B_SXY]) && isfinite(v[B_P]) && isfinite(v[B_RATE])) {
+        rh_block_cross_add(&m->f.x_sxy_p, &m->f.b[B_SXY], &m->f.b[B_P], v[B_SXY], v[B_P]);
+        rh_block_cross_add(&m->f.x_sxy_rate, &m->f.b[B_SXY], &m->f.b[B_RATE], v[B_SXY],
+                           v[B_RATE]);
+    }
     for (int i = 0; i < B_COUNT; i++) rh_block_add(&m->f.b[i], v[i]);
     double *acc = m->f.series_acc;
     acc[RH_SERIES_SXY] += o->sxy;
@@ -127,22 +141,35 @@ void rh_meas_update(rh_meas *m, const rh_sim *s)
 static rh_estimate estimate(const rh_block *b)
 {
     rh_block_res r;
-    rh_estimate e = {NAN, NAN, 0, 0};
+    rh_estimate e = {NAN, NAN, 0, 0, 0};
     int rc = rh_block_result(b, &r);
     if (r.n == 0) return e;
     e.mean = r.mean;
     e.err = rc < 0 ? NAN : r.err;
     e.block = (long)r.block_size;
     e.reliable = rc == 0 && r.converged;
+    e.tau = rc == 0 ? r.tau_int : 0;
     return e;
 }
 
-/* ratio a/b of two means, error propagated as if independent */
-static rh_estimate ratio(rh_estimate a, rh_estimate b)
+/* Ratio of two means with the error from their joint series (rh_block_ratio: sxy and p
+ * move together, and treating them as independent overstated mu_eff's error 7-30 times).
+ * Where the cross terms are missing (accumulation resumed from a blob of version 3) the
+ * error is propagated as if independent, an overestimate, flagged unreliable. */
+static rh_estimate ratio(const rh_block *x, const rh_block *y, const rh_block_cross *c,
+                         rh_estimate a, rh_estimate b)
 {
-    rh_estimate e = {a.mean / b.mean, NAN, a.block > b.block ? a.block : b.block,
-                     a.reliable && b.reliable};
-    e.err = fabs(e.mean) * sqrt(pow(a.err / a.mean, 2) + pow(b.err / b.mean, 2));
+    rh_estimate e = {a.mean / b.mean, NAN, a.block > b.block ? a.block : b.block, 0, 0};
+    rh_block_res r;
+    int rc = rh_block_ratio(x, y, c, &r);
+    if (rc == 0) {
+        e.err = r.err;
+        e.block = (long)r.block_size;
+        e.reliable = r.converged;
+        e.tau = r.tau_int;
+    } else {
+        e.err = fabs(e.mean) * sqrt(pow(a.err / a.mean, 2) + pow(b.err / b.mean, 2));
+    }
     return e;
 }
 
@@ -153,9 +180,10 @@ void rh_meas_stress(const rh_meas *m, const rh_sim *s, rh_stress_report *r)
     r->p = estimate(&m->f.b[B_P]);
     r->n1 = estimate(&m->f.b[B_N1]);
     r->rate = estimate(&m->f.b[B_RATE]);
-    r->mu_eff = ratio(r->sxy, r->p);
+    r->mu_eff = ratio(&m->f.b[B_SXY], &m->f.b[B_P], &m->f.x_sxy_p, r->sxy, r->p);
     if (r->rate.mean != 0 && isfinite(r->rate.mean)) {
-        rh_estimate eta = ratio(r->sxy, r->rate);
+        rh_estimate eta =
+            ratio(&m->f.b[B_SXY], &m->f.b[B_RATE], &m->f.x_sxy_rate, r->sxy, r->rate);
         /* a constant rate has zero error: the ratio's error is then sigma's alone */
         if (!(r->rate.err > 0)) eta.err = r->sxy.err / fabs(r->rate.mean);
         r->eta = eta.mean;
@@ -284,7 +312,9 @@ long rh_meas_corr_every(const rh_meas *m)
 
 /* ---- checkpoint blob: version, capacity, the fixed part, then each series oldest first */
 
-#define BLOB_VERSION 3u
+/* 4: meas_fixed gained the cross terms at its end; version 3 blobs still load (the cross
+ * terms then stay missing until the next reset, see ratio()). */
+#define BLOB_VERSION 4u
 
 size_t rh_meas_blob_size(const rh_meas *m)
 {
@@ -319,10 +349,12 @@ int rh_meas_blob_load(rh_meas *m, const void *buf, size_t len)
 {
     const char *p = buf, *end = p + len;
     uint64_t hdr[2];
-    if (len < sizeof hdr + sizeof m->f) return RH_EIO;
+    if (len < sizeof hdr) return RH_EIO;
     memcpy(hdr, p, sizeof hdr), p += sizeof hdr;
-    if (hdr[0] != BLOB_VERSION || hdr[1] != m->cap) return RH_EIO;
-    const char *series_at = p + sizeof m->f;
+    if ((hdr[0] != BLOB_VERSION && hdr[0] != 3u) || hdr[1] != m->cap) return RH_EIO;
+    size_t fixed = hdr[0] == 3u ? MEAS_FIXED_V3 : sizeof m->f;
+    if (len < sizeof hdr + fixed) return RH_EIO;
+    const char *series_at = p + fixed;
     /* validate the whole blob before touching m */
     const char *q = series_at;
     for (int i = 0; i < RH_SERIES_COUNT; i++) {
@@ -333,7 +365,8 @@ int rh_meas_blob_load(rh_meas *m, const void *buf, size_t len)
         q += cnt[0] * 16;
     }
     if (q != end) return RH_EIO;
-    memcpy(&m->f, p, sizeof m->f);
+    memset(&m->f, 0, sizeof m->f);
+    memcpy(&m->f, p, fixed);
     q = series_at;
     for (int i = 0; i < RH_SERIES_COUNT; i++) {
         rh_series *s = &m->series[i];

@@ -89,6 +89,122 @@ int rh_block_level_stats(const rh_block *b, int k, uint64_t *nblocks, double *er
     return 0;
 }
 
+/* ---- the blocking curve of a short series ------------------------------------------
+ *
+ * With an exponential autocorrelation rho_j = r^j (r = exp(-1/tau)), the variance of the mean
+ * of M consecutive samples is sigma^2 R(M)/M with
+ *     R(M) = 1 + 2 sum_{j<M} (1 - j/M) r^j = (1+r)/(1-r) - 2r(1-r^M)/(M(1-r)^2),
+ * and the sample variance of the n block means of size B at a level, about their own mean
+ * (that of the N = nB samples they cover), has expectation
+ *     E[s^2] = sigma^2 n/(n-1) (R(B)/B - R(N)/N).
+ * Both ways a short series fools blocking are in this: block means still correlated (R(B)/B
+ * short of its plateau) and the subtracted mean of few correlated blocks (the R(N)/N term).
+ * tau and sigma^2 are fitted to ln s^2 of every level with RH_BLOCK_TEST_MIN blocks or more
+ * (weights (n-1)/2, the inverse variance of ln s^2, which is also shifted by its bias
+ * 1/(n-1)); sigma^2 is profiled out, tau found on a log grid.  The error of the mean is then
+ * sigma sqrt(R(count)/count). */
+
+static double ar_R(double r, double M)
+{
+    if (M <= 1) return 1;
+    if (r < 1e-300) return 1;
+    double q = 1 - r;
+    /* r^M for large M, and the 1 - r^M difference, without cancellation */
+    double rM = exp(M * log(r));
+    return (1 + r) / q - 2 * r * (1 - rM) / (M * q * q);
+}
+
+/* Expected s^2 / sigma^2 at a level of n blocks of B samples. */
+static double ar_level(double r, double n, double B)
+{
+    double N = n * B;
+    double v = ar_R(r, B) / B - ar_R(r, N) / N;
+    return n / (n - 1) * v;
+}
+
+/* Profiled chi^2 of ln s^2 against the model at tau = e^lt; *ls2 gets ln sigma^2.
+ * INFINITY where the model is not positive at some level. */
+static double fit_chi2(const double *ls, const double *w, const double *nb, const double *bs, int K,
+                       double lt, double *ls2)
+{
+    double r = exp(-exp(-lt)), lf[RH_BLOCK_LEVELS], sw = 0, swd = 0;
+    for (int k = 0; k < K; k++) {
+        double f = ar_level(r, nb[k], bs[k]);
+        if (!(f > 0)) return INFINITY;
+        lf[k] = log(f);
+        sw += w[k];
+        swd += w[k] * (ls[k] - lf[k]);
+    }
+    double a = swd / sw, chi2 = 0;
+    for (int k = 0; k < K; k++) {
+        double d = ls[k] - a - lf[k];
+        chi2 += w[k] * d * d;
+    }
+    *ls2 = a;
+    return chi2;
+}
+
+/* Returns the fitted error of the mean (0 when there is nothing to fit) and tau. */
+static double blocking_fit(const rh_block *b, double *tau_out)
+{
+    double ls[RH_BLOCK_LEVELS], w[RH_BLOCK_LEVELS], nb[RH_BLOCK_LEVELS], bs[RH_BLOCK_LEVELS];
+    int K = 0;
+    for (int k = 0; k < RH_BLOCK_LEVELS; k++) {
+        const rh_block_lvl *l = &b->lev[k];
+        if (l->n < RH_BLOCK_TEST_MIN) break;
+        double m, v, rho;
+        level_moments(l, &m, &v, &rho);
+        double n = (double)l->n;
+        double s2 = v * n / (n - 1);
+        if (!(s2 > 0)) return 0;
+        ls[K] = log(s2) + 1 / (n - 1);
+        w[K] = 0.5 * (n - 1);
+        nb[K] = n;
+        bs[K] = ldexp(1.0, k);
+        K++;
+    }
+    *tau_out = 0;
+    if (K < 2) return 0;
+    double count = (double)b->count;
+    /* tau up to the length of the series: beyond it the series cannot tell tau from
+     * infinity, and the fitted sigma^2 (and the error) would grow without bound */
+    double lt0 = log(0.05), lt1 = log(count);
+    if (!(lt1 > lt0)) return 0;
+    /* a coarse log grid of 64 points, then golden-section search in the bracket around the
+     * best node (the profiled chi^2 is smooth in ln tau) */
+    enum { G = 64 };
+    double best = INFINITY, best_lt = lt0, ls2;
+    for (int g = 0; g < G; g++) {
+        double lt = lt0 + (lt1 - lt0) * g / (G - 1);
+        double c2 = fit_chi2(ls, w, nb, bs, K, lt, &ls2);
+        if (c2 < best) best = c2, best_lt = lt;
+    }
+    if (!isfinite(best)) return 0;
+    double h = (lt1 - lt0) / (G - 1), lo = best_lt - h, hi = best_lt + h;
+    if (lo < lt0) lo = lt0;
+    if (hi > lt1) hi = lt1;
+    const double gr = 0.6180339887498949;
+    double x1 = hi - gr * (hi - lo), x2 = lo + gr * (hi - lo);
+    double f1 = fit_chi2(ls, w, nb, bs, K, x1, &ls2), f2 = fit_chi2(ls, w, nb, bs, K, x2, &ls2);
+    for (int it = 0; it < 30; it++) {
+        if (f1 < f2) {
+            hi = x2, x2 = x1, f2 = f1;
+            x1 = hi - gr * (hi - lo);
+            f1 = fit_chi2(ls, w, nb, bs, K, x1, &ls2);
+        } else {
+            lo = x1, x1 = x2, f1 = f2;
+            x2 = lo + gr * (hi - lo);
+            f2 = fit_chi2(ls, w, nb, bs, K, x2, &ls2);
+        }
+    }
+    double lt = f1 < f2 ? x1 : x2, c2 = f1 < f2 ? f1 : f2;
+    if (!(c2 <= best)) lt = best_lt;
+    fit_chi2(ls, w, nb, bs, K, lt, &ls2);
+    double tau = exp(lt);
+    *tau_out = tau;
+    return sqrt(exp(ls2) * ar_R(exp(-1 / tau), count) / count);
+}
+
 int rh_block_result(const rh_block *b, rh_block_res *out)
 {
     memset(out, 0, sizeof *out);
@@ -153,10 +269,87 @@ int rh_block_result(const rh_block *b, rh_block_res *out)
     out->block_size = (uint64_t)1 << level;
     out->nblocks = l->n;
     out->err = level_err(l);
+    out->err_blocking = out->err;
     out->err_err = out->err / sqrt(2.0 * ((double)l->n - 1));
+    {
+        /* Even where the test passes, the level it picks still carries a small residual
+         * correlation and its mean subtraction (~5% low in variance at n/tau_int ~ 200);
+         * the fitted curve accounts for both.  The larger of the two is reported. */
+        double tau = 0, e = blocking_fit(b, &tau);
+        out->tau_fit = tau;
+        if (e > out->err) {
+            /* the relative error of the fitted error is at least that of the top levels it
+             * rests on, which hold ~RH_BLOCK_FALLBACK_BLOCKS blocks */
+            out->err_err *= e / out->err;
+            out->err = e;
+        }
+    }
     out->tau_int =
         out->err_naive > 0 ? 0.5 * (out->err / out->err_naive) * (out->err / out->err_naive) : 0.5;
     return 0;
+}
+
+/* ---- pairs of series ------------------------------------------------------------- */
+
+int rh_block_cross_add(rh_block_cross *c, const rh_block *x, const rh_block *y, double xv,
+                       double yv)
+{
+    if (!isfinite(xv) || !isfinite(yv)) return RH_EINVAL;
+    double vx = xv - (x->count ? x->shift : xv), vy = yv - (y->count ? y->shift : yv);
+    c->count++;
+    for (int k = 0; k < RH_BLOCK_LEVELS; k++) {
+        const rh_block_lvl *lx = &x->lev[k], *ly = &y->lev[k];
+        rh_block_xlvl *l = &c->lev[k];
+        double px = lx->last, py = ly->last;
+        if (lx->n > 0) {
+            l->lagxy += px * vy;
+            l->lagyx += py * vx;
+        }
+        l->sumxy += vx * vy;
+        /* as in rh_block_add: the level's count becomes n+1; odd leaves the block pending */
+        if ((lx->n + 1) & 1) break;
+        vx = 0.5 * (px + vx);
+        vy = 0.5 * (py + vy);
+    }
+    return 0;
+}
+
+int rh_block_combine(const rh_block *x, const rh_block *y, const rh_block_cross *c, double a,
+                     double b, rh_block *out)
+{
+    rh_block_init(out);
+    if (x->count != y->count || c->count != x->count) return RH_ESTATE;
+    out->count = x->count;
+    out->shift = a * x->shift + b * y->shift;
+    for (int k = 0; k < RH_BLOCK_LEVELS; k++) {
+        const rh_block_lvl *lx = &x->lev[k], *ly = &y->lev[k];
+        const rh_block_xlvl *lc = &c->lev[k];
+        rh_block_lvl *l = &out->lev[k];
+        if (lx->n != ly->n) return RH_ESTATE;
+        l->n = lx->n;
+        l->sum = a * lx->sum + b * ly->sum;
+        l->sumsq = a * a * lx->sumsq + 2 * a * b * lc->sumxy + b * b * ly->sumsq;
+        l->sumlag = a * a * lx->sumlag + a * b * (lc->lagxy + lc->lagyx) + b * b * ly->sumlag;
+        l->first = a * lx->first + b * ly->first;
+        l->last = a * lx->last + b * ly->last;
+    }
+    return 0;
+}
+
+int rh_block_ratio(const rh_block *x, const rh_block *y, const rh_block_cross *c, rh_block_res *out)
+{
+    memset(out, 0, sizeof *out);
+    out->n = x->count;
+    if (x->count == 0 || y->count == 0) return RH_ESTATE;
+    double mx = x->shift + x->lev[0].sum / (double)x->lev[0].n;
+    double my = y->shift + y->lev[0].sum / (double)y->lev[0].n;
+    if (!(my != 0)) return RH_ESTATE;
+    double R = mx / my;
+    rh_block u;
+    int rc = rh_block_combine(x, y, c, 1 / my, -R / my, &u);
+    if (rc == 0) rc = rh_block_result(&u, out);
+    out->mean = R;
+    return rc;
 }
 
 /* ---- bounded series ---------------------------------------------------------------- */

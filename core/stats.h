@@ -19,7 +19,9 @@
  * result counts as converged only with RH_BLOCK_MIN_BLOCKS blocks at the level used.  On
  * AR(1) series this gives block size 2 for white noise (Lee's B^3 > 2N(...)^2 rule picks
  * ~(2N)^(1/3) there), errors ~5% low on average once converged, and "not converged" for
- * series shorter than a few hundred integrated correlation times (see docs). */
+ * series shorter than a few hundred integrated correlation times (see docs).  The error
+ * reported is the larger of that and a fit of the blocking curve of all levels (see
+ * rh_block_res.err), which stays right for series of a few tens of correlation times. */
 #ifndef RH_STATS_H
 #define RH_STATS_H
 
@@ -67,12 +69,36 @@ typedef struct rh_block_res {
     int level;           /* blocking level used, block size 2^level */
     uint64_t block_size; /* samples per block */
     uint64_t nblocks;    /* blocks at that level */
+    double err_blocking; /* the error at the level used, what err was before the fit */
+    double tau_fit;      /* exponential correlation time (samples, at most n) fitted to
+                          * the blocking curve; 0 when there were too few levels */
     int converged;       /* 1 when the level above the first one Jonsson's test accepts has
                           * at least RH_BLOCK_MIN_BLOCKS blocks.  0 means the series is too
                           * short for a trustworthy error: err is then taken at the largest
                           * level with at least RH_BLOCK_FALLBACK_BLOCKS blocks (level 0
-                          * below 16 samples) and is most likely an underestimate. */
+                          * below 16 samples), which is short (blocks still correlated, and
+                          * the mean subtracted from few of them eats variance).  In every
+                          * case err is the larger of the blocking value (err_blocking) and
+                          * a fit of the whole blocking curve with an exponential
+                          * autocorrelation, which models both effects (see stats.c): on
+                          * AR(1) series of 41..210 tau_int, chi2/dof 0.98..1.12 over 1000
+                          * replicas, where blocking alone gave 1.2..1.9 (tests/test_stats.c). */
 } rh_block_res;
+
+/* The cross terms two blocking accumulators fed in lockstep need for the error of any linear
+ * combination of their series (a ratio of means by the delta method): per level the sum of
+ * products of the two block means and the two lag-1 cross products.  Plain data. */
+typedef struct rh_block_xlvl {
+    double sumxy; /* sum of x_i y_i over the block means of the level */
+    double lagxy; /* sum of x_i y_{i+1} */
+    double lagyx; /* sum of y_i x_{i+1} */
+} rh_block_xlvl;
+
+typedef struct rh_block_cross {
+    uint64_t count; /* pairs added; the cross terms are usable only while this equals the
+                     * count of both accumulators */
+    rh_block_xlvl lev[RH_BLOCK_LEVELS];
+} rh_block_cross;
 
 void rh_block_init(rh_block *b);
 void rh_block_reset(rh_block *b);
@@ -81,6 +107,22 @@ int rh_block_add(rh_block *b, double x);
 /* Mean and errors.  RH_ESTATE with fewer than 2 samples (out then holds the count, the mean
  * of what there is, zero errors, converged = 0). */
 int rh_block_result(const rh_block *b, rh_block_res *out);
+/* Adds the pair (xv, yv): call it just before rh_block_add(x, xv) and rh_block_add(y, yv),
+ * with x and y always fed together.  Non-finite input: RH_EINVAL, nothing changed. */
+int rh_block_cross_add(rh_block_cross *c, const rh_block *x, const rh_block *y, double xv,
+                       double yv);
+/* The accumulator of the series u_i = a x_i + b y_i, built exactly from x, y and their cross
+ * terms, so that rh_block_result(out) gives u's mean and error with the correlations between
+ * x and y (and in time) accounted for.  RH_ESTATE when the counts do not match (cross terms
+ * started late, e.g. after loading an older checkpoint). */
+int rh_block_combine(const rh_block *x, const rh_block *y, const rh_block_cross *c, double a,
+                     double b, rh_block *out);
+/* Ratio of the means of x and y with its error by the delta method on the joint series:
+ * the error of the mean of (x_i - R y_i)/<y>.  RH_ESTATE as rh_block_combine, or with
+ * fewer than 2 samples or <y> == 0; out->mean is then still the ratio where defined. */
+int rh_block_ratio(const rh_block *x, const rh_block *y, const rh_block_cross *c,
+                   rh_block_res *out);
+
 /* Diagnostics of one level: standard error of the mean from its blocks, the error of that,
  * the lag-1 autocorrelation of its block means (0 when undefined).  Any out pointer may be
  * NULL.  RH_ERANGE when the level has fewer than 2 blocks or k is out of range. */

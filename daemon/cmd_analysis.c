@@ -58,22 +58,30 @@ int rhd_cmd_get_hist(rhd_call *c)
     proto_kv_long(o, "n", (long)h.n_finite);
     proto_kv_long(o, "log", logbins);
     proto_kv_long(o, "outside", (long)(h.n_below + h.n_above + h.n_nonpos));
-    proto_kv_double(o, "mean", b.mean);
-    proto_kv_double(o, "sd", b.sd);
-    proto_kv_double(o, "skew", b.skew);
-    proto_kv_double(o, "kurt", b.kurt);
-    proto_kv_double(o, "bc", b.bc);
+    rhd_kv_meas(o, "mean", b.mean);
+    rhd_kv_meas(o, "sd", b.sd);
+    rhd_kv_meas(o, "skew", b.skew);
+    rhd_kv_meas(o, "kurt", b.kurt);
+    rhd_kv_meas(o, "bc", b.bc);
     proto_kv_long(o, "bimodal", b.bimodal);
-    proto_kv_double(o, "ashman_d", b.ashman_d);
-    proto_kv_double(o, "valley", b.valley);
+    rhd_kv_meas(o, "ashman_d", b.ashman_d);
+    rhd_kv_meas(o, "valley", b.valley);
+    proto_kv_long(o, "modes", b.modes);
+    rhd_kv_meas(o, "dip_sig", b.dip_sig);
+    rhd_kv_meas(o, "n_eff", b.n_eff);
+    if (b.modes == 2) {
+        proto_kv_double(o, "x_peak1", b.x_peak[0]);
+        proto_kv_double(o, "x_dip", b.x_dip);
+        proto_kv_double(o, "x_peak2", b.x_peak[1]);
+    }
     for (int k = 0; k < 2; k++) {
         char key[16];
         snprintf(key, sizeof key, "mu%d", k + 1);
-        proto_kv_double(o, key, b.mu[k]);
+        rhd_kv_meas(o, key, b.mu[k]);
         snprintf(key, sizeof key, "sigma%d", k + 1);
-        proto_kv_double(o, key, b.sigma[k]);
+        rhd_kv_meas(o, key, b.sigma[k]);
         snprintf(key, sizeof key, "w%d", k + 1);
-        proto_kv_double(o, key, b.w[k]);
+        rhd_kv_meas(o, key, b.w[k]);
     }
     rc = rhd_ok_end(c);
     for (int k = 0; k < h.nbins && rc == 0; k++) {
@@ -166,19 +174,40 @@ int rhd_cmd_get_corr(rhd_call *c)
     }
     rh_xi_fit f;
     int frc = rh_corr_fit_xi(x, C, err, nb, xmin, &f);
+    rh_xi_int q;
+    int irc = rh_corr_int_length(x, C, err, nb, xmin, &q);
     proto_out *o = c->out;
     proto_table_begin(o, nb, "x,C,err,npairs");
     proto_kv_long(o, "samples", (long)cr->nsamples);
     proto_kv_double(o, "width", cr->width);
+    /* What cannot be computed is left out and its flag says why; never nan. */
     proto_kv_long(o, "fit", frc == 0);
-    proto_kv_double(o, "xi", frc == 0 ? f.xi : NAN);
-    proto_kv_double(o, "xi_err", frc == 0 ? f.xi_err_scaled : NAN);
-    proto_kv_double(o, "a", frc == 0 ? f.a : NAN);
-    proto_kv_double(o, "A", frc == 0 ? f.A : NAN);
-    proto_kv_double(o, "B", frc == 0 ? f.B : NAN);
-    proto_kv_double(o, "chi2_dof", frc == 0 ? f.chi2_dof : NAN);
-    proto_kv_double(o, "x_min", f.has_min ? f.x_min : NAN);
-    proto_kv_double(o, "C_min", f.has_min ? f.C_min : NAN);
+    if (frc == 0) {
+        proto_kv_double(o, "xi", f.xi);
+        proto_kv_double(o, "xi_err", f.xi_err_scaled);
+        proto_kv_double(o, "a", f.a);
+        proto_kv_double(o, "A", f.A);
+        proto_kv_double(o, "B", f.B);
+        proto_kv_double(o, "chi2_dof", f.chi2_dof);
+    } else {
+        proto_kv_str(o, "fit_why", frc == RH_ERANGE       ? "too_few_points"
+                                   : frc == RH_EUNSTABLE ? "no_convergence"
+                                                         : "error");
+    }
+    proto_kv_long(o, "min", f.has_min);
+    if (f.has_min) {
+        proto_kv_double(o, "x_min", f.x_min);
+        proto_kv_double(o, "C_min", f.C_min);
+    }
+    proto_kv_long(o, "zero", irc == 0 && q.has_zero);
+    if (irc == 0 && q.has_zero) {
+        proto_kv_double(o, "x_zero", q.x_zero);
+        proto_kv_double(o, "x_zero_err", q.x_zero_err);
+    }
+    if (irc == 0) {
+        proto_kv_double(o, "xi_int", q.xi_int);
+        proto_kv_double(o, "xi_int_err", q.xi_int_err);
+    }
     rc = rhd_ok_end(c);
     for (int k = 0; k < nb && rc == 0; k++) {
         double row[4] = {x[k], C[k], err[k], np[k]};

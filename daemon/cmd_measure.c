@@ -12,8 +12,8 @@ static void kv_est(proto_out *o, const char *key, const rh_estimate *est)
 {
     char err_key[64];
     snprintf(err_key, sizeof err_key, "%s_err", key);
-    proto_kv_double(o, key, est->mean);
-    proto_kv_double(o, err_key, est->err);
+    rhd_kv_meas(o, key, est->mean);
+    rhd_kv_meas(o, err_key, est->err);
 }
 
 int rhd_cmd_get_stress(rhd_call *c)
@@ -27,22 +27,27 @@ int rhd_cmd_get_stress(rhd_call *c)
     proto_ok_begin(o);
     kv_est(o, "sxy", &r.sxy);
     kv_est(o, "p", &r.p);
-    proto_kv_double(o, "eta", r.eta);
-    proto_kv_double(o, "eta_err", r.eta_err);
+    rhd_kv_meas(o, "eta", r.eta);
+    rhd_kv_meas(o, "eta_err", r.eta_err);
     kv_est(o, "mu_eff", &r.mu_eff);
     proto_kv_long(o, "samples", r.samples);
     /* the window is taken here: rh_meas's own reads a stale rh_sim_obs() after prepare */
     proto_kv_double(o, "strain", rhd_engine_strain(e) - e->stats_strain0);
-    proto_kv_double(o, "sxy_now", now ? ob->sxy : NAN);
-    proto_kv_double(o, "p_now", now ? ob->p : NAN);
-    proto_kv_double(o, "n1_now", now ? ob->n1 : NAN);
+    if (now) {
+        rhd_kv_meas(o, "sxy_now", ob->sxy);
+        rhd_kv_meas(o, "p_now", ob->p);
+        rhd_kv_meas(o, "n1_now", ob->n1);
+    }
     kv_est(o, "n1", &r.n1);
     kv_est(o, "rate", &r.rate);
     proto_kv_long(o, "block", r.sxy.block);
     proto_kv_long(o, "reliable", r.sxy.reliable);
+    rhd_kv_meas(o, "sxy_tau", r.sxy.tau);
+    proto_kv_long(o, "mu_eff_reliable", r.mu_eff.reliable);
     proto_kv_long(o, "steady", r.steady);
-    proto_kv_double(o, "drift", r.drift);
-    proto_kv_double(o, "drift_err", r.drift_err);
+    rhd_kv_meas(o, "drift", r.drift);
+    rhd_kv_meas(o, "drift_err", r.drift_err);
+    proto_kv_long(o, "now", now);
     return rhd_ok_end(c);
 }
 
@@ -54,10 +59,12 @@ int rhd_cmd_get_energy(rhd_call *c)
     int now = rhd_engine_obs_valid(e);
     proto_out *o = c->out;
     proto_ok_begin(o);
-    proto_kv_double(o, "ekin", now ? r.ekin : NAN);
-    proto_kv_double(o, "erot", now ? r.erot : NAN);
-    proto_kv_double(o, "eel", now ? r.eel : NAN);
-    proto_kv_double(o, "etot", now ? r.etot : NAN);
+    if (now) {
+        rhd_kv_meas(o, "ekin", r.ekin);
+        rhd_kv_meas(o, "erot", r.erot);
+        rhd_kv_meas(o, "eel", r.eel);
+        rhd_kv_meas(o, "etot", r.etot);
+    }
     kv_est(o, "power", &r.power);
     kv_est(o, "diss_drag", &r.diss_drag);
     kv_est(o, "diss_dashpot", &r.diss_dashpot);
@@ -66,8 +73,9 @@ int rhd_cmd_get_energy(rhd_call *c)
     kv_est(o, "z", &r.z);
     kv_est(o, "frac_slide", &r.frac_slide);
     kv_est(o, "dv2", &r.dv2);
-    proto_kv_double(o, "eta_diss", r.eta_diss);
-    proto_kv_double(o, "budget", r.budget);
+    rhd_kv_meas(o, "eta_diss", r.eta_diss);
+    rhd_kv_meas(o, "budget", r.budget);
+    proto_kv_long(o, "now", now);
     return rhd_ok_end(c);
 }
 

@@ -450,6 +450,78 @@ static void test_minimum(void)
     CHECK(rh_corr_minimum(x, C, e, N, 100, &xm, &cmin) == RH_ERANGE, "no usable point");
 }
 
+/* The integral length on curves with a known answer: C = e^{-x/lam} cos(kx) crosses zero at
+ * pi/(2k), and its integral up to there is exact; noise of known err gives pulls whose
+ * spread checks the propagated errors; a curve that stays positive gives the integral over
+ * the range flagged has_zero = 0. */
+static void test_int_length(gsl_rng *r)
+{
+    enum { N = 101 };
+    double x[N], C0[N], C[N], e[N];
+    const double lam = 3, k = 2 * PI / 20, dx = 0.17;
+    const double xz = PI / (2 * k); /* 5 */
+    /* int_0^xz e^{-x/lam} cos(kx) dx = Re[(1 - e^{-(1/lam - ik) xz}) / (1/lam - ik)] */
+    double al = 1 / lam, E = exp(-al * xz);
+    double exact = (al * (1 - E * cos(k * xz)) + k * E * sin(k * xz)) / (al * al + k * k);
+    for (int i = 0; i < N; i++) {
+        x[i] = dx * i;
+        C0[i] = exp(-x[i] / lam) * cos(k * x[i]);
+        e[i] = i ? 0.01 : 0;
+    }
+    rh_xi_int q;
+    int rc = rh_corr_int_length(x, C0, e, N, 0, &q);
+    printf("integral length: %.5f (exact %.5f), zero %.5f (exact %.5f), errors %.4f %.4f\n",
+           q.xi_int, exact, q.x_zero, xz, q.xi_int_err, q.x_zero_err);
+    /* linear interpolation of the zero is off by the curvature, ~h^2 C''/(8 C') */
+    CHECK(rc == 0 && q.has_zero && fabs(q.x_zero - xz) < 5e-3 && fabs(q.xi_int - exact) < 2e-3,
+          "noiseless: xi_int %.5f vs %.5f, zero %.5f vs %.5f", q.xi_int, exact, q.x_zero, xz);
+    /* pulls over replicas.  The zero's first-order error needs err well below the slope
+     * times the spacing (e^{-5/3} k * 0.17 ~ 0.01): at 0.01 noise makes earlier crossings
+     * and the first one is biased early; the integral, to which the points near the zero
+     * add little, stays right. */
+    /* pulls about the noiseless values on the same grid (the trapezoid's own error, 7e-4,
+     * is part of the definition, not noise) */
+    const double ref_int = q.xi_int, ref_zero = q.x_zero;
+    const double noise[2] = {0.001, 0.01};
+    for (int s = 0; s < 2; s++) {
+        const int reps = 2000;
+        double pi2 = 0, pz2 = 0;
+        for (int i = 1; i < N; i++)
+            e[i] = noise[s];
+        for (int t = 0; t < reps; t++) {
+            for (int i = 0; i < N; i++)
+                C[i] = C0[i] + (i ? gsl_ran_gaussian(r, e[i]) : 0);
+            rh_corr_int_length(x, C, e, N, 0, &q);
+            pi2 += pow((q.xi_int - ref_int) / q.xi_int_err, 2) / reps;
+            pz2 += pow((q.x_zero - ref_zero) / q.x_zero_err, 2) / reps;
+        }
+        printf("integral length pulls, err %.3f: <pull^2> %.3f (xi_int), %.3f (x_zero)\n", noise[s],
+               pi2, pz2);
+        CHECK(fabs(pi2 - 1) < 0.15, "err %.3f: xi_int pull^2 %.3f", noise[s], pi2);
+        if (s == 0) CHECK(fabs(pz2 - 1) < 0.2, "err %.3f: x_zero pull^2 %.3f", noise[s], pz2);
+    }
+    for (int i = 1; i < N; i++)
+        e[i] = 0.01;
+
+    /* stays positive: the integral over the range, flagged */
+    for (int i = 0; i < N; i++)
+        C[i] = exp(-x[i] / lam);
+    rc = rh_corr_int_length(x, C, e, N, 0, &q);
+    double whole = lam * (1 - exp(-x[N - 1] / lam));
+    CHECK(rc == 0 && !q.has_zero && q.x_zero == 0 && fabs(q.xi_int - whole) < 2e-3,
+          "no zero: xi_int %.4f vs %.4f, has_zero %d", q.xi_int, whole, q.has_zero);
+    /* points below xmin and points without data are stepped over */
+    for (int i = 0; i < N; i++)
+        C[i] = C0[i];
+    e[3] = -1;
+    C[3] = 0; /* a bin without data reads C = 0: not a zero */
+    rc = rh_corr_int_length(x, C, e, N, 1.0, &q);
+    CHECK(rc == 0 && fabs(q.x_zero - xz) < 5e-3 && fabs(q.xi_int - exact) < 0.02,
+          "xmin 1 and a hole: zero %.4f, xi_int %.4f", q.x_zero, q.xi_int);
+    CHECK(rh_corr_int_length(x, C, e, N, 1e3, &q) == RH_ERANGE && q.xi_int == 0, "no usable point");
+    CHECK(rh_corr_int_length(NULL, C, e, N, 0, &q) == RH_EINVAL, "NULL accepted");
+}
+
 int main(void)
 {
     gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
@@ -462,6 +534,7 @@ int main(void)
     test_corr_args();
     test_fit(r);
     test_minimum();
+    test_int_length(r);
     gsl_rng_free(r);
     printf("test_corr: %d passed, %d failed\n", n_pass, n_fail);
     return n_fail ? 1 : 0;

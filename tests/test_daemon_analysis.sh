@@ -38,7 +38,12 @@ dl_check "get-hist: counts add up to n" test "$(sum_col 4)" = "$n"
 integral=$(printf '%s\n' "${DL_ROWS[@]}" | awk '{ s += ($2 - $1) * $5 } END { printf "%.9f", s }')
 dl_check "get-hist: density integrates to 1 ($integral)" awk -v s="$integral" 'BEGIN { exit !(s > 0.999999 && s < 1.000001) }'
 dl_check "get-hist: bins are contiguous" bash -c 'printf "%s\n" "$@" | awk "NR > 1 && \$1 != prev { bad = 1 } { prev = \$2 } END { exit bad }"' _ "${DL_ROWS[@]}"
-dl_check "get-hist: bimodality keys" bash -c 'for k in bc bimodal ashman_d mu1 mu2 w1 w2; do [[ " $1 " == *" $k="* ]] || exit 1; done' _ "$DL_REPLY"
+dl_check "get-hist: bimodality keys" bash -c 'for k in bc bimodal ashman_d mu1 mu2 w1 w2 modes dip_sig; do [[ " $1 " == *" $k="* ]] || exit 1; done' _ "$DL_REPLY"
+dl_check "get-hist: no nan or inf" bash -c '[[ " $1 " != *"=nan "* && " $1 " != *"inf "* ]]' _ "$DL_REPLY"
+dl_check "get-hist: x_peak1 x_dip x_peak2 exactly with modes=2 ($(kv modes))" bash -c '
+    m=$(sed -n "s/.* modes=\([0-9]*\) .*/\1/p" <<<" $1 "); n=0
+    for k in x_peak1 x_dip x_peak2; do [[ " $1 " == *" $k="* ]] && n=$((n + 1)); done
+    [ "$m" = 2 ] && [ $n = 3 ] || { [ "$m" != 2 ] && [ $n = 0 ]; }' _ "$DL_REPLY"
 dl_cmd a "get-hist p log bins=5 window=100"
 dl_check "get-hist p log window=100: 5 rows of 100 samples" test "$(kv rows)/$(kv n)/$(kv log)/$(kv series)" = "5/100/1/p"
 dl_cmd a "get-hist q"
@@ -51,7 +56,24 @@ dl_check "get-corr: table of 40 rows" test "$(kv rows)/${#DL_ROWS[@]}" = "40/40"
 dl_check "get-corr: 200 samples (every 10 of 2000 steps)" test "$(kv samples)" = 200
 dl_check "get-corr: C(0) = 1 at x = 0" test "${DL_ROWS[0]%% *} $(echo "${DL_ROWS[0]}" | awk '{ print $2 }')" = "0 1"
 dl_check "get-corr: |C| <= 1 everywhere" bash -c 'printf "%s\n" "$@" | awk "{ if (\$2 > 1 || \$2 < -1) bad = 1 } END { exit bad }"' _ "${DL_ROWS[@]}"
-dl_check "get-corr: fit keys" bash -c 'for k in fit xi xi_err x_min C_min; do [[ " $1 " == *" $k="* ]] || exit 1; done' _ "$DL_REPLY"
+# what cannot be computed is left out with a flag saying so, never written nan
+dl_check "get-corr: no nan or inf" bash -c '[[ " $1 " != *"=nan "* && " $1 " != *"inf "* ]]' _ "$DL_REPLY"
+has() { [[ " $DL_REPLY " == *" $1="* ]]; }
+keys_iff() { # keys_iff FLAG KEY...: the keys are there exactly when FLAG=1
+    local f=$1 k
+    shift
+    for k in "$@"; do
+        if [ "$(kv "$f")" = 1 ]; then has "$k" || return 1; else ! has "$k" || return 1; fi
+    done
+}
+dl_check "get-corr: fit=1 with xi xi_err a A B chi2_dof, fit=0 with fit_why alone ($(kv fit) $(kv fit_why))" \
+    bash -c "$(declare -f has kv keys_iff); DL_REPLY='$DL_REPLY'; $(declare -f dl_kv); keys_iff fit xi xi_err a A B chi2_dof && { [ \"\$(kv fit)\" = 1 ] || has fit_why; }"
+dl_check "get-corr: min=1 exactly with x_min C_min" \
+    bash -c "$(declare -f has kv keys_iff dl_kv); DL_REPLY='$DL_REPLY'; keys_iff min x_min C_min"
+dl_check "get-corr: zero=1 exactly with x_zero x_zero_err" \
+    bash -c "$(declare -f has kv keys_iff dl_kv); DL_REPLY='$DL_REPLY'; keys_iff zero x_zero x_zero_err"
+dl_check "get-corr: the integral length xi_int=$(kv xi_int) +- $(kv xi_int_err) is there and positive" \
+    awk -v a="$(kv xi_int)" -v e="$(kv xi_int_err)" 'BEGIN { exit !(a > 0 && e >= 0) }'
 
 dl_cmd a "corr-stop"
 dl_check "corr-stop: was on" dl_prefix "$DL_REPLY" "ok was=1 "

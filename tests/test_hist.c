@@ -203,7 +203,8 @@ static void test_bimodal(gsl_rng *r)
         x[i] = (i & 1 ? 6 : 0) + gsl_ran_gaussian(r, 1);
     CHECK(rh_bimodal_fit(x, n, 0, &b) == 0, "mixture fit");
     print_bimodal("N(0,1)+N(6,1)", &b);
-    CHECK(b.bimodal && b.bc > 5.0 / 9, "separated mixture not bimodal (bc %.3f)", b.bc);
+    CHECK(b.bimodal && b.bc > 5.0 / 9 && b.modes == 2 && b.dip_sig > 10,
+          "separated mixture not bimodal (bc %.3f dip_sig %.1f)", b.bc, b.dip_sig);
     CHECK(fabs(b.mu[0]) < 3 * b.mu_err[0] && fabs(b.mu[1] - 6) < 3 * b.mu_err[1], "means %.4f %.4f",
           b.mu[0], b.mu[1]);
     CHECK(fabs(b.mu_err[0] / (1 / sqrt(n / 2.0)) - 1) < 0.1, "mu_err %.4g", b.mu_err[0]);
@@ -222,6 +223,64 @@ static void test_bimodal(gsl_rng *r)
     CHECK(fabs(b.w[1] - 0.2) < 3 * b.w_err[1] && fabs(b.mu[1] - 5) < 3 * b.mu_err[1] &&
               fabs(b.sigma[1] - 0.7) < 3 * b.sigma_err[1],
           "minor component w %.4f mu %.4f sigma %.4f", b.w[1], b.mu[1], b.sigma[1]);
+
+    /* Unequal weights: Ashman's D > 2 with a single maximum.  0.75 N(0,1) + 0.25 N(2.3,1)
+     * has D = 2.3 but one mode (two need a separation near 3 at these weights), and the old
+     * verdict (D, weights, BIC) called its 2e5 samples bimodal. */
+    {
+        const size_t nb = 200000;
+        double *y = malloc(nb * sizeof(double));
+        for (size_t i = 0; i < nb; i++)
+            y[i] = (i % 4 == 0 ? 2.3 : 0) + gsl_ran_gaussian(r, 1);
+        rh_bimodal_fit(y, nb, 0, &b);
+        print_bimodal("0.75 N(0,1)+0.25 N(2.3,1), 2e5", &b);
+        CHECK(b.ashman_d > 2 && b.modes == 1 && b.valley == 0 && !b.bimodal,
+              "single-peaked unequal mixture: D %.3f modes %d valley %.3f bimodal %d", b.ashman_d,
+              b.modes, b.valley, b.bimodal);
+        /* the same weights, truly two-peaked */
+        for (size_t i = 0; i < nb; i++)
+            y[i] = (i % 4 == 0 ? 4.0 : 0) + gsl_ran_gaussian(r, 1);
+        rh_bimodal_fit(y, nb, 0, &b);
+        print_bimodal("0.75 N(0,1)+0.25 N(4,1), 2e5", &b);
+        /* the mixture's own minimum is at 2.368, its maxima at 0.000 and 3.996 */
+        CHECK(b.bimodal && b.modes == 2 && b.dip_sig > 10 && fabs(b.x_dip - 2.368) < 0.1 &&
+                  fabs(b.x_peak[0]) < 0.1 && fabs(b.x_peak[1] - 3.996) < 0.1,
+              "unequal two-peaked mixture: modes %d dip_sig %.1f peaks %.2f %.2f dip %.2f", b.modes,
+              b.dip_sig, b.x_peak[0], b.x_peak[1], b.x_dip);
+        /* one Gaussian, as many samples */
+        for (size_t i = 0; i < nb; i++)
+            y[i] = gsl_ran_gaussian(r, 1);
+        rh_bimodal_fit(y, nb, 0, &b);
+        print_bimodal("N(0,1), 2e5", &b);
+        CHECK(!b.bimodal && b.modes <= 1, "2e5 Gaussian samples: modes %d bimodal %d", b.modes,
+              b.bimodal);
+        free(y);
+    }
+
+    /* A correlated series of one Gaussian: AR(1) with tau_int ~ 1000 over 20000 steps (10
+     * independent samples' worth, as a short window of a stress series).  Its histogram is
+     * lumpy, and a dip counted on every correlated step looked significant (6 of these 40
+     * windows were called bimodal): the counts are deflated by 2 tau_int.  (tau_int itself
+     * comes out high at 20 tau_int, the blocking fit's cap; conservative here.) */
+    {
+        int called = 0, reps = 40;
+        double dsum = 0;
+        for (int rep = 0; rep < reps; rep++) {
+            double a = 0.999, v = gsl_ran_gaussian(r, 1 / sqrt(1 - a * a));
+            for (size_t i = 0; i < n; i++) {
+                x[i] = v;
+                v = a * v + gsl_ran_gaussian(r, 1);
+            }
+            rh_bimodal_fit(x, n, 0, &b);
+            called += b.bimodal;
+            dsum += b.tau_int / reps;
+        }
+        printf("AR(1) a=0.999, %zu steps: %d of %d windows called bimodal, <tau_int> %.0f "
+               "(exact 999.5)\n",
+               n, called, reps, dsum);
+        CHECK(called <= 1, "correlated single Gaussian: %d of %d called bimodal", called, reps);
+        CHECK(dsum > 500, "tau_int of the series %.0f", dsum);
+    }
 
     /* overlapping: two components but one peak (separation < 2 sigma) */
     for (size_t i = 0; i < n; i++)

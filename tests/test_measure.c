@@ -3,11 +3,14 @@
  * channel is exactly zero; the energy budget integrated step by step closes; the stress
  * report's viscosity is its stress over its rate; checkpoint blobs round-trip. */
 #include <math.h>
+#include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "error.h"
 #include "measure.h"
+#include "stats.h"
 #include "testutil.h"
 
 static rh_sim *make(double phi, double mu, double gdot, long n)
@@ -85,6 +88,67 @@ static void budget_case(double mu)
     CHECK(rh_meas_blob_save(m, blob, len) == 0 && rh_meas_blob_load(m2, blob, len) == 0,
           "blob round trip");
     CHECK(rh_meas_blob_load(m2, blob, len - 1) == RH_EIO, "truncated blob refused");
+
+    /* A blob of version 3 (what checkpoints of the previous release hold: the same fixed
+     * part without the two cross accumulators at its end) still loads; the means and their
+     * own errors are the same, mu_eff's error falls back to the independent propagation
+     * (larger, flagged unreliable) until the next reset. */
+    {
+        size_t series_bytes = 0;
+        for (int i = 0; i < RH_SERIES_COUNT; i++)
+            series_bytes += 16 + 16 * rh_meas_series_count(m, i);
+        size_t fixed4 = len - 16 - series_bytes, fixed3 = fixed4 - 2 * sizeof(rh_block_cross);
+        size_t len3 = 16 + fixed3 + series_bytes;
+        unsigned char *b3 = malloc(len3);
+        uint64_t hdr[2];
+        memcpy(hdr, blob, sizeof hdr);
+        CHECK(hdr[0] == 4, "blob version %llu", (unsigned long long)hdr[0]);
+        hdr[0] = 3;
+        memcpy(b3, hdr, sizeof hdr);
+        memcpy(b3 + 16, (const char *)blob + 16, fixed3);
+        memcpy(b3 + 16 + fixed3, (const char *)blob + 16 + fixed4, series_bytes);
+        rh_meas *m3;
+        rh_meas_new(&m3, 1 << 16);
+        CHECK(rh_meas_blob_load(m3, b3, len3) == 0, "version 3 blob loads");
+        rh_stress_report a3, b3r;
+        rh_meas_stress(m, s, &a3);
+        rh_meas_stress(m3, s, &b3r);
+        double indep = fabs(a3.mu_eff.mean) * sqrt(pow(a3.sxy.err / a3.sxy.mean, 2) +
+                                                    pow(a3.p.err / a3.p.mean, 2));
+        printf("mu_eff %.5f: err %.3g from the joint series (block %ld, reliable %d), %.3g as "
+               "if sxy and p were independent\n",
+               a3.mu_eff.mean, a3.mu_eff.err, a3.mu_eff.block, a3.mu_eff.reliable, indep);
+        CHECK(b3r.sxy.mean == a3.sxy.mean && b3r.sxy.err == a3.sxy.err &&
+                  b3r.p.err == a3.p.err && b3r.mu_eff.mean == a3.mu_eff.mean,
+              "version 3 blob: same means and errors");
+        CHECK(fabs(b3r.mu_eff.err - indep) < 1e-12 * indep && !b3r.mu_eff.reliable,
+              "version 3 blob: mu_eff err %.3g = independent propagation %.3g, unreliable",
+              b3r.mu_eff.err, indep);
+        CHECK(a3.mu_eff.err < indep, "joint mu_eff error %.3g below the independent %.3g",
+              a3.mu_eff.err, indep);
+        /* after a reset m3 accumulates exactly like a fresh accumulator */
+        rh_meas *m4;
+        rh_meas_new(&m4, 1 << 16);
+        rh_meas_reset(m3, s);
+        rh_meas_reset(m4, s);
+        for (int k = 0; k < 300; k++) {
+            run(s, NULL, 1);
+            rh_meas_update(m3, s);
+            rh_meas_update(m4, s);
+        }
+        rh_stress_report c4;
+        rh_meas_stress(m3, s, &b3r);
+        rh_meas_stress(m4, s, &c4);
+        CHECK(b3r.mu_eff.err == c4.mu_eff.err && b3r.mu_eff.reliable == c4.mu_eff.reliable,
+              "after a reset the joint error is back (%.3g = %.3g)", b3r.mu_eff.err,
+              c4.mu_eff.err);
+        rh_meas_free(m4);
+        hdr[0] = 2;
+        memcpy(b3, hdr, sizeof hdr);
+        CHECK(rh_meas_blob_load(m3, b3, len3) == RH_EIO, "version 2 blob refused");
+        free(b3);
+        rh_meas_free(m3);
+    }
     run(s, NULL, 0);
     for (int k = 0; k < 100; k++) {
         run(s, NULL, 1);

@@ -150,8 +150,9 @@ static void test_short(gsl_rng *r)
         }
         printf("short a=0.99 n=%ld: %d of 20 flagged, <err/analytic> %.2f\n", lens[q], flagged,
                ratio);
-        /* what a flagged error is worth: too small */
-        CHECK(ratio < 0.9, "flagged errors not short: <err/analytic> %.2f", ratio);
+        /* a flagged error is not short (the fitted blocking curve; plain blocking at 16
+         * blocks gave 0.6-0.8 here), and at 10 tau_int at most a factor 2 high */
+        CHECK(ratio > 0.9 && ratio < 2.2, "flagged errors: <err/analytic> %.2f", ratio);
         CHECK(flagged == 20, "only %d of 20 short series flagged", flagged);
     }
 
@@ -334,6 +335,118 @@ static void test_drift(gsl_rng *r)
     rh_series_free(&s);
 }
 
+/* Series whose integrated correlation time is a large part of the window, as the
+ * campaign's windows at low rates are: 4096 samples with tau_int = 19.5, 49.5 and 99.5
+ * (the series covers 210, 83 and 41 tau_int), too short for Jonsson's test to converge
+ * except (mostly) at the first.
+ * Over many replicas the reported error must match the true standard error of the mean:
+ * chi2/dof = <mean^2/err^2> (true mean 0) near 1 and <err^2>/se^2 near 1.  The plain
+ * blocking value at 16 blocks gave chi2/dof of 1.5 to 3 here. */
+static void test_long_tau(gsl_rng *r)
+{
+    const double as[] = {0.95, 0.98, 0.99};
+    const long n = 4096;
+    const int reps = 1000;
+    for (int ia = 0; ia < 3; ia++) {
+        double a = as[ia];
+        double se = sqrt(1 / (1 - a * a) * (1 + a) / (1 - a) / n);
+        double chi2 = 0, chi2_blk = 0, e2 = 0;
+        int conv = 0;
+        for (int k = 0; k < reps; k++) {
+            rh_block b;
+            rh_block_init(&b);
+            ar1_fill(&b, r, a, n, 0);
+            rh_block_res res;
+            rh_block_result(&b, &res);
+            chi2 += res.mean * res.mean / (res.err * res.err) / reps;
+            chi2_blk += res.mean * res.mean / (res.err_blocking * res.err_blocking) / reps;
+            e2 += res.err * res.err / (se * se) / reps;
+            conv += res.converged;
+        }
+        printf("long tau a=%.2f n=%ld (n/tau_int %.0f): chi2/dof %.3f (blocking alone %.3f), "
+               "<err^2>/se^2 %.3f, %d of %d converged\n",
+               a, n, n / ((1 + a) / (1 - a) / 2), chi2, chi2_blk, e2, conv, reps);
+        /* chi2/dof of 1000 replicas scatters by ~0.05-0.1 (heavier tails from noisy errors) */
+        CHECK(chi2 > 0.8 && chi2 < 1.25, "a=%.2f: chi2/dof %.3f", a, chi2);
+        CHECK(e2 > 0.75 && e2 < 1.35, "a=%.2f: <err^2>/se^2 %.3f", a, e2);
+    }
+}
+
+/* The ratio of two means that move together, as sxy and p do: y = 1 + 0.1 e, x = 0.3 y +
+ * 0.002 f with e, f independent AR(1) (a = 0.9).  The ratio's true value is 0.3, and by the
+ * delta method its error is that of the mean of (x - 0.3 y)/<y> = 0.002 f: exactly
+ * 0.002 sd_f sqrt((1+a)/(1-a)/n).  Treating x and y as independent gives ~20 times that. */
+static void test_ratio(gsl_rng *r)
+{
+    const long n = 1 << 16;
+    const int reps = 200;
+    const double a = 0.9, sd = 1 / sqrt(1 - a * a), g = (1 + a) / (1 - a);
+    const double exact = 0.002 * sd * sqrt(g / n);
+    double chi2 = 0, ratio = 0, ratio_indep = 0;
+    int conv = 0, ok = 1;
+    for (int k = 0; k < reps; k++) {
+        rh_block bx, by;
+        rh_block_cross c;
+        rh_block_init(&bx);
+        rh_block_init(&by);
+        memset(&c, 0, sizeof c);
+        double e = gsl_ran_gaussian(r, sd), f = gsl_ran_gaussian(r, sd);
+        for (long t = 0; t < n; t++) {
+            double y = 1 + 0.1 * e, x = 0.3 * y + 0.002 * f;
+            ok &= rh_block_cross_add(&c, &bx, &by, x, y) == 0;
+            rh_block_add(&bx, x);
+            rh_block_add(&by, y);
+            e = a * e + gsl_ran_gaussian(r, 1);
+            f = a * f + gsl_ran_gaussian(r, 1);
+        }
+        rh_block_res q, rx, ry;
+        ok &= rh_block_ratio(&bx, &by, &c, &q) == 0;
+        rh_block_result(&bx, &rx);
+        rh_block_result(&by, &ry);
+        double d = q.mean - 0.3;
+        chi2 += d * d / (q.err * q.err) / reps;
+        ratio += q.err / exact / reps;
+        ratio_indep +=
+            fabs(q.mean) * sqrt(pow(rx.err / rx.mean, 2) + pow(ry.err / ry.mean, 2)) / exact / reps;
+        conv += q.converged;
+    }
+    printf("ratio of correlated means: <err/exact> %.3f, chi2/dof %.3f, independent-error "
+           "formula %.1f x exact, %d of %d converged\n",
+           ratio, chi2, ratio_indep, conv, reps);
+    CHECK(ok, "cross accumulator refused a pair");
+    CHECK(fabs(ratio - 1) < 0.1, "ratio error %.3f x exact", ratio);
+    CHECK(chi2 > 0.75 && chi2 < 1.3, "ratio chi2/dof %.3f", chi2);
+    CHECK(ratio_indep > 10, "the independent formula is not far off here (%.1f)", ratio_indep);
+    CHECK(conv >= reps - 10, "%d of %d converged", conv, reps);
+
+    /* combine(x, y, 1, 0) is x itself, and counts that disagree are refused */
+    rh_block bx, by, u;
+    rh_block_cross c;
+    rh_block_init(&bx);
+    rh_block_init(&by);
+    memset(&c, 0, sizeof c);
+    for (int t = 0; t < 1000; t++) {
+        double x = gsl_ran_gaussian(r, 1), y = 5 + gsl_ran_gaussian(r, 1);
+        rh_block_cross_add(&c, &bx, &by, x, y);
+        rh_block_add(&bx, x);
+        rh_block_add(&by, y);
+    }
+    rh_block_res r1, r2;
+    CHECK(rh_block_combine(&bx, &by, &c, 1, 0, &u) == 0, "combine");
+    rh_block_result(&bx, &r1);
+    rh_block_result(&u, &r2);
+    CHECK(fabs(r1.mean - r2.mean) < 1e-12 && fabs(r1.err - r2.err) < 1e-12 * r1.err,
+          "combine(1, 0): mean %.15g/%.15g err %.15g/%.15g", r1.mean, r2.mean, r1.err, r2.err);
+    /* x - y has variance 2: its naive error is sqrt(2/n) */
+    CHECK(rh_block_combine(&bx, &by, &c, 1, -1, &u) == 0, "combine(1,-1)");
+    rh_block_result(&u, &r2);
+    CHECK(fabs(r2.err_naive / sqrt(2.0 / 1000) - 1) < 0.1 && fabs(r2.mean + 5) < 0.2,
+          "x-y: mean %.3f naive err %.4f", r2.mean, r2.err_naive);
+    rh_block_add(&bx, 1.0);
+    rh_block_add(&by, 1.0);
+    CHECK(rh_block_ratio(&bx, &by, &c, &r2) == RH_ESTATE, "cross terms behind: not refused");
+}
+
 int main(void)
 {
     gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
@@ -345,6 +458,8 @@ int main(void)
     test_shift_and_copy();
     test_ring();
     test_drift(r);
+    test_long_tau(r);
+    test_ratio(r);
     gsl_rng_free(r);
     printf("test_stats: %d passed, %d failed\n", n_pass, n_fail);
     return n_fail ? 1 : 0;
