@@ -5,7 +5,8 @@
  *   normal      F_n = k_n delta - gamma_n m* (v_r . n)        (m* = 1, or m_i m_j/(m_i+m_j))
  *   slip vel.   v_t = v_r - (v_r . n) n + (a_i w_i + a_j w_j) (n_y, -n_x)
  *   spring      xi <- |xi| (xi - (xi.n) n)/|xi - (xi.n) n|   (rotated into the tangent
- *                                                              plane, length kept)
+ *                                                              plane, length kept; with
+ *               spring=project xi <- xi - (xi.n) n, as gran/hooke/history)
  *               xi <- xi + v_t' dt   (v_t' the slip from the half-step velocities v(t+dt/2)
  *                                      that moved the positions, with predict along the
  *                                      tangent at t+dt/2: the midpoint rule; with half
@@ -114,6 +115,7 @@ typedef struct {
     int slip_at_contact;   /* spin lever in the slip velocity R - delta/2 (else R) */
     int cap_total;         /* Coulomb cap against |F_n| (else k_n delta) */
     int tdash;             /* a tangential dashpot (gamma_t > 0; the paper has none) */
+    int project;           /* spring=project: projected on the tangent, length not kept */
 } conv_t;
 
 /* Nonzero spring: a test on the bits (either component not +-0), cheaper than two floating
@@ -285,9 +287,13 @@ static inline __attribute__((always_inline)) void frictional_contacts(const kctx
         const double li = cv.slip_at_contact ? ri - 0.5 * delta : ri;
         const double lj = cv.slip_at_contact ? rj - 0.5 * delta : rj;
         const double vt = (vrx * dy - vry * dx) * rinv + li * w[i] + lj * w[j];
-        /* the spring in the current tangent plane, with its length: the sign of xi.t */
+        /* the spring in the current tangent plane, with its length: the sign of xi.t; or
+         * (spring=project, LAMMPS gran/hooke/history) its projection xi.t, whose lost
+         * energy k_t (|xi|^2 - (xi.t)^2)/2 is dissipated */
         const double sx0 = hx[k], sy0 = hy[k], st = sx0 * dy - sy0 * dx;
-        const double s0 = st != 0.0 ? copysign(sqrt(sx0 * sx0 + sy0 * sy0), st) : 0.0;
+        const double s2 = sx0 * sx0 + sy0 * sy0;
+        const double s0 = cv.project ? st * rinv : st != 0.0 ? copysign(sqrt(s2), st) : 0.0;
+        if (cv.project) dfric += 0.5 * kt * (s2 - s0 * s0);
         /* the spring grows by the slip over the step, which the half-step velocities
          * give (the positions moved with them); v(t+dt) here would make the spring, and
          * with it the frictional dynamics and the energy budget, first order in dt */
@@ -374,7 +380,7 @@ static inline __attribute__((always_inline)) void pair_range(const kctx *c, conv
 }
 
 static const conv_t paper = {.reduced = 0, .torque_at_contact = 1, .slip_at_contact = 1,
-                             .cap_total = 1, .tdash = 0};
+                             .cap_total = 1, .tdash = 0, .project = 0};
 
 /* Dispatch: the paper's conventions with constant switches, anything else generic. */
 RH_CLONES static void run_range(const kctx *c, conv_t cv, int friction, long k0, long k1, acc_t *a)
@@ -382,7 +388,8 @@ RH_CLONES static void run_range(const kctx *c, conv_t cv, int friction, long k0,
     const int is_paper = cv.reduced == paper.reduced &&
                          cv.torque_at_contact == paper.torque_at_contact &&
                          cv.slip_at_contact == paper.slip_at_contact &&
-                         cv.cap_total == paper.cap_total && cv.tdash == paper.tdash;
+                         cv.cap_total == paper.cap_total && cv.tdash == paper.tdash &&
+                         cv.project == paper.project;
     const int parts = c->ffx != c->fx;
 #define RH_PR(conv, fr) (parts ? pair_range(c, conv, fr, 1, k0, k1, a) : pair_range(c, conv, fr, 0, k0, k1, a))
     if (friction) {
@@ -418,7 +425,8 @@ void rh_contact_part(rh_sim *s, int t, int nth, double dth, rh_cacc *acc)
                        .torque_at_contact = p->arm != RH_ARM_RADIUS,
                        .slip_at_contact = p->arm == RH_ARM_CONTACT,
                        .cap_total = p->coulomb == RH_COULOMB_TOTAL,
-                       .tdash = p->gt > 0.0};
+                       .tdash = p->gt > 0.0,
+                       .project = p->spring == RH_SPRING_PROJECT};
     kctx c = {
         .s = s, .x = s->x, .y = s->y, .rad = s->rad, .m = s->mass,
         .vx = s->vex, .vy = s->vey, .w = s->wex,

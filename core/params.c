@@ -33,6 +33,7 @@ void rh_params_default(rh_params *p)
     p->coulomb = RH_COULOMB_TOTAL;
     p->veval = RH_VEVAL_PREDICT;
     p->lees = RH_LEES_NOW;
+    p->spring = RH_SPRING_ROTATE;
 }
 
 static const char *const mass_names[] = {"disc", "sphere", NULL};
@@ -41,6 +42,7 @@ static const char *const arm_names[] = {"contact", "radius", "granular", NULL};
 static const char *const coulomb_names[] = {"total", "elastic", NULL};
 static const char *const veval_names[] = {"predict", "half", NULL};
 static const char *const lees_names[] = {"now", "lammps", NULL};
+static const char *const spring_names[] = {"rotate", "project", NULL};
 
 #define OFF(f) offsetof(rh_params, f)
 /* The upper limits are what the code handles sanely, not what is physically sensible:
@@ -80,6 +82,9 @@ static const rh_param_desc table[] = {
     {"lees", 'e', OFF(lees), 0, 1, lees_names, RH_PARAM_LIVE, "",
      "Lees-Edwards offset seen by a step's forces: now (that of t+dt) or lammps (that of t: "
      "fix deform updates the tilt at the end of the step)"},
+    {"spring", 'e', OFF(spring), 0, 1, spring_names, RH_PARAM_LIVE, "",
+     "tangential spring carried into the new tangent plane: rotate (length kept: LAMMPS "
+     "granular) or project (gran/hooke/history; loses |xi| (1 - cos dtheta) per step)"},
     {NULL, 0, 0, 0, 0, NULL, 0, NULL, NULL},
 };
 #undef OFF
@@ -113,6 +118,7 @@ static int parse_double(const char *s, double *out)
 
 int rh_params_set(rh_params *p, const char *key, const char *value, char *why, size_t whylen)
 {
+    if (strcmp(key, "preset") == 0) return rh_params_preset(p, value, why, whylen);
     const rh_param_desc *d = rh_params_find(key);
     if (!d) {
         snprintf(why, whylen, "unknown parameter '%.64s'", key);
@@ -205,4 +211,83 @@ double rh_dt_advised(const rh_params *p)
     for (int k = 0; k < 3; k++)
         if (rates[k] > 0.0 && 0.2 / rates[k] < dt) dt = 0.2 / rates[k];
     return p->veval == RH_VEVAL_HALF ? 0.2 * dt : dt;
+}
+
+/* ---- presets (docs/model.md, "Presets", has the evidence for each switch) ---- */
+
+typedef struct preset {
+    const char *name;
+    int mass_model, dashpot, arm, coulomb, veval, lees, spring;
+    double inertia;
+    double kt_per_kn; /* kt = kt_per_kn * kn */
+    double gt;
+} preset;
+
+static const preset presets[] = {
+    /* the paper's formulas as written: rheod's defaults (rh_params_default) */
+    {"literal", RH_MASS_DISC, RH_DASHPOT_PLAIN, RH_ARM_CONTACT, RH_COULOMB_TOTAL,
+     RH_VEVAL_PREDICT, RH_LEES_NOW, RH_SPRING_ROTATE, 0.5, 2.0 / 7.0, 0.0},
+    /* the model of LAMMPS 6 Dec 2012 .. 1 Jul 2013: set density and read_data give
+     * 4/3 pi R^3 rho, fix nve/sphere 0.4 m R^2 (no disc keyword before Mar 2017),
+     * gran/hooke/history multiplies gamma_n by m_eff, levers R_i, caps against the damped
+     * normal force, Kt NULL = 2/7 Kn, dampflag 0 (gamma_t = 0, the paper's F_t = k_t
+     * delta_t); integrated by rheod's second-order scheme */
+    {"lammps2013", RH_MASS_SPHERE, RH_DASHPOT_REDUCED, RH_ARM_RADIUS, RH_COULOMB_TOTAL,
+     RH_VEVAL_PREDICT, RH_LEES_NOW, RH_SPRING_ROTATE, 0.4, 2.0 / 7.0, 0.0},
+    /* and LAMMPS's integration too: velocity Verlet with the half-step velocities in the
+     * dissipative forces (first order), fix deform's tilt of the step's start, the spring
+     * projected on the new tangent ("rotate shear displacements", first order too) */
+    {"lammps2013-step", RH_MASS_SPHERE, RH_DASHPOT_REDUCED, RH_ARM_RADIUS, RH_COULOMB_TOTAL,
+     RH_VEVAL_HALF, RH_LEES_LAMMPS, RH_SPRING_PROJECT, 0.4, 2.0 / 7.0, 0.0},
+};
+#define NPRESETS ((int)(sizeof presets / sizeof presets[0]))
+
+static const char *const preset_keys[] = {"mass", "inertia", "dashpot", "arm", "coulomb",
+                                          "veval", "lees", "spring", "kt", "gt", NULL};
+static const char *const preset_names[] = {"literal", "lammps2013", "lammps2013-step", NULL};
+
+const char *const *rh_params_preset_keys(void)
+{
+    return preset_keys;
+}
+
+const char *const *rh_params_preset_names(void)
+{
+    return preset_names;
+}
+
+int rh_params_preset(rh_params *p, const char *name, char *why, size_t whylen)
+{
+    for (int k = 0; k < NPRESETS; k++) {
+        const preset *q = &presets[k];
+        if (strcmp(q->name, name) != 0) continue;
+        const double kt = q->kt_per_kn * p->kn;
+        const rh_param_desc *d = rh_params_find("kt");
+        if (!(kt >= d->min && kt <= d->max)) {
+            snprintf(why, whylen, "preset %s: kt=2/7 kn=%.17g outside [%g, %g]", name, kt,
+                     d->min, d->max);
+            return RH_ERANGE;
+        }
+        p->mass_model = q->mass_model, p->dashpot = q->dashpot, p->arm = q->arm;
+        p->coulomb = q->coulomb, p->veval = q->veval, p->lees = q->lees, p->spring = q->spring;
+        p->inertia = q->inertia, p->kt = kt, p->gt = q->gt;
+        return 0;
+    }
+    snprintf(why, whylen, "preset must be one of literal|lammps2013|lammps2013-step (not '%.64s')",
+             name);
+    return RH_EINVAL;
+}
+
+const char *rh_params_preset_of(const rh_params *p)
+{
+    for (int k = 0; k < NPRESETS; k++) {
+        const preset *q = &presets[k];
+        const double kt = q->kt_per_kn * p->kn;
+        if (p->mass_model == q->mass_model && p->dashpot == q->dashpot && p->arm == q->arm &&
+            p->coulomb == q->coulomb && p->veval == q->veval && p->lees == q->lees &&
+            p->spring == q->spring &&
+            p->inertia == q->inertia && fabs(p->kt - kt) <= 1e-12 * kt && p->gt == q->gt)
+            return q->name;
+    }
+    return "custom";
 }

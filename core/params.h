@@ -18,6 +18,9 @@ enum rh_arm { RH_ARM_CONTACT = 0, RH_ARM_RADIUS = 1, RH_ARM_GRANULAR = 2 };
 enum rh_coulomb { RH_COULOMB_TOTAL = 0, RH_COULOMB_ELASTIC = 1 }; /* |F_n| incl. dashpot | k_n delta */
 enum rh_veval { RH_VEVAL_PREDICT = 0, RH_VEVAL_HALF = 1 };        /* see integrate.c */
 enum rh_lees { RH_LEES_NOW = 0, RH_LEES_LAMMPS = 1 }; /* offset of t+dt | of t (one step late) */
+/* the tangential spring carried into the new tangent plane: rotated, its length kept
+ * (LAMMPS pair granular) | projected, losing |xi| (1 - cos dtheta) (gran/hooke/history) */
+enum rh_spring { RH_SPRING_ROTATE = 0, RH_SPRING_PROJECT = 1 };
 
 typedef struct rh_params {
     long n;          /* number of disks */
@@ -42,6 +45,7 @@ typedef struct rh_params {
     int coulomb;     /* enum rh_coulomb */
     int veval;       /* enum rh_veval */
     int lees;        /* enum rh_lees */
+    int spring;      /* enum rh_spring */
 } rh_params;
 
 /* Which parts of the state a parameter change invalidates. */
@@ -65,9 +69,29 @@ void rh_params_default(rh_params *p);
 /* The parameter table, terminated by an entry with name == NULL. */
 const rh_param_desc *rh_params_table(void);
 const rh_param_desc *rh_params_find(const char *name);
-/* Parse and set one parameter from text.  Returns 0, RH_EINVAL (unknown key, bad number),
- * or RH_ERANGE; `why` gets a message naming the valid range. */
+/* Parse and set one parameter from text (or the key "preset": rh_params_preset).  Returns
+ * 0, RH_EINVAL (unknown key, bad number), or RH_ERANGE; `why` gets a message naming the
+ * valid range. */
 int rh_params_set(rh_params *p, const char *key, const char *value, char *why, size_t whylen);
+/* Named parameter sets: the conventions of one code, each the complete list of the
+ * switches that differ between codes (docs/model.md, "Presets"); the physical parameters
+ * (n, phi, radii, density, kn, gn, mu, zeta, dt, ...) are left as they are.
+ *   literal          the paper's formulas read literally: rheod's defaults
+ *   lammps2013       the model LAMMPS of 2012-2013 ran for the paper (pair_style
+ *                    gran/hooke/history ... dampflag 0, set density, fix nve/sphere),
+ *                    integrated to second order (veval=predict, lees=now)
+ *   lammps2013-step  the same with LAMMPS's integration (veval=half, lees=lammps,
+ *                    spring=project)
+ * rh_params_set(p, "preset", NAME) applies one.  mass and inertia are among the keys, so a
+ * preset changes the particles as setting those keys does (scope RH_PARAM_PREPARE). */
+/* The keys every preset sets, in the order it sets them (NULL-terminated). */
+const char *const *rh_params_preset_keys(void);
+/* The preset names (NULL-terminated). */
+const char *const *rh_params_preset_names(void);
+/* Applies preset `name` to p; RH_EINVAL (why names the presets) for an unknown name. */
+int rh_params_preset(rh_params *p, const char *name, char *why, size_t whylen);
+/* The preset p's switches equal ("literal", "lammps2013", ...), or "custom". */
+const char *rh_params_preset_of(const rh_params *p);
 /* Format one parameter's value (full precision) into buf. */
 void rh_params_get(const rh_params *p, const rh_param_desc *d, char *buf, size_t len);
 /* Cross-parameter checks (r_small <= r_large, skin positive, ...). */

@@ -156,26 +156,60 @@ static void set_masses(rh_sim *s, long i, double r)
     s->iinv[i] = 1.0 / (p->inertia * s->mass[i] * r * r);
 }
 
+int rh_config_check(const rh_params *p, long n, double L, const double *x, const double *y,
+                    const double *rad, const double *vx, const double *vy, const double *w,
+                    int wrapped, double *phi_out, char *why, size_t whylen)
+{
+    if (!isfinite(L)) {
+        snprintf(why, whylen, "box side %g is not finite", L);
+        return RH_EINVAL;
+    }
+    if (!(L > 2.0 * (2.0 * p->r_large + p->skin))) {
+        snprintf(why, whylen, "box side %.6g too small for the minimum-image convention", L);
+        return RH_ERANGE;
+    }
+    const double lo = wrapped ? 0.0 : -L, hi = wrapped ? L : 2.0 * L;
+    double area = 0.0;
+    for (long i = 0; i < n; i++) {
+        if (!(isfinite(rad[i]) && isfinite(x[i]) && isfinite(y[i]))) {
+            snprintf(why, whylen, "disk %ld: radius or position not finite", i);
+            return RH_EINVAL;
+        }
+        if (!(rad[i] > 0 && rad[i] <= p->r_large * (1 + 1e-12))) {
+            snprintf(why, whylen, "disk %ld: radius %.6g outside (0, r_large=%.6g]", i, rad[i],
+                     p->r_large);
+            return RH_ERANGE;
+        }
+        if (!(x[i] >= lo && x[i] < hi && y[i] >= lo && y[i] < hi)) {
+            snprintf(why, whylen, "disk %ld: position (%.6g, %.6g) outside %s [%.6g, %.6g)", i,
+                     x[i], y[i], wrapped ? "the box" : "the box and its neighbouring images", lo,
+                     hi);
+            return RH_ERANGE;
+        }
+        if ((vx && !isfinite(vx[i])) || (vy && !isfinite(vy[i])) || (w && !isfinite(w[i]))) {
+            snprintf(why, whylen, "disk %ld: velocity not finite", i);
+            return RH_EINVAL;
+        }
+        area += M_PI * rad[i] * rad[i];
+    }
+    const rh_param_desc *d = rh_params_find("phi");
+    const double phi = area / (L * L);
+    if (!(phi >= d->min && phi <= d->max)) {
+        snprintf(why, whylen,
+                 "%ld disks in a box of side %.6g: area fraction phi=%.6g outside [%g, %g]", n, L,
+                 phi, d->min, d->max);
+        return RH_ERANGE;
+    }
+    if (phi_out) *phi_out = phi;
+    return 0;
+}
+
 int rh_sim_set_configuration(rh_sim *s, double L, const double *x, const double *y,
                              const double *rad, const double *vx, const double *vy,
                              const double *w, char *why, size_t whylen)
 {
-    double rmax = 0;
-    for (long i = 0; i < s->n; i++) {
-        if (!(rad[i] > 0 && isfinite(rad[i]) && isfinite(x[i]) && isfinite(y[i]))) {
-            snprintf(why, whylen, "particle %ld: bad radius or position", i);
-            return RH_EINVAL;
-        }
-        if (rad[i] > rmax) rmax = rad[i];
-    }
-    if (rmax > s->p.r_large * (1 + 1e-12)) {
-        snprintf(why, whylen, "radius %.6g exceeds r_large %.6g", rmax, s->p.r_large);
-        return RH_ERANGE;
-    }
-    if (!(L > 2.0 * (2.0 * s->p.r_large + s->p.skin))) {
-        snprintf(why, whylen, "box side %.6g too small for the minimum-image convention", L);
-        return RH_ERANGE;
-    }
+    int rc = rh_config_check(&s->p, s->n, L, x, y, rad, vx, vy, w, 0, NULL, why, whylen);
+    if (rc < 0) return rc;
     s->L = L;
     s->offset = 0.0;
     s->step = 0;
@@ -292,6 +326,15 @@ int rh_sim_set_phi(rh_sim *s, double phi, char *why, size_t whylen)
     s->offset *= f;
     if (s->offset >= s->L) s->offset -= s->L;
     s->p.phi = phi;
+    /* x < L does not make x f < L f in floating point (x f may round up to it): back into
+     * [0, L), where rh_config_check wants a running sample's disks */
+    {
+        double g0 = s->gdot;
+        s->gdot = 0.0;
+        for (long i = 0; i < s->n; i++)
+            if (!(s->x[i] < s->L && s->y[i] < s->L)) wrap(s, i);
+        s->gdot = g0;
+    }
     /* remove the overlaps the compression created beyond a tenth of a radius; the
      * structure and the springs of the contacts that stay closed are kept */
     double g = s->gdot;

@@ -7,6 +7,17 @@
 #include "commands.h"
 #include "error.h"
 
+int rhd_check_max_n(rhd_call *c, long n)
+{
+    long max = c->e->cfg ? c->e->cfg->max_n : 0;
+    if (max <= 0 || n <= max) return 0;
+    snprintf(c->why, sizeof c->why,
+             "n=%ld is above this daemon's limit of %ld disks (rheod --max-n; about 260 bytes "
+             "of memory a disk)",
+             n, max);
+    return RH_ERANGE;
+}
+
 static int kv_state(rhd_call *c)
 {
     return proto_kv_str(c->out, "state", rhd_state_name(rhd_engine_state(c->e)));
@@ -33,21 +44,38 @@ static int renew_sample(rhd_call *c, const rh_params *np)
  * or none does.  Parameters of scope RH_PARAM_PREPARE make a new empty sample; the others
  * are applied to the live one (phi through rh_sim_set_phi, the only one that can still fail
  * on a prepared sample, and so first). */
-static int set_params(rhd_call *c, int n, const char *const *keys, const char *const *vals,
+static int set_params(rhd_call *c, int n0, const char *const *keys0, const char *const *vals0,
                       const char *cause)
 {
     rhd_engine *e = c->e;
     rh_params np = *rh_sim_params(e->sim);
-    int prep = 0, phi = -1;
-    for (int i = 0; i < n; i++) {
-        int rc = rh_params_set(&np, keys[i], vals[i], c->why, sizeof c->why);
+    /* `preset=NAME` stands for its keys (core/params.h), each set with its own rules and in
+     * its place: keys after it override the preset's, keys before it are overridden */
+    enum { MAXK = PROTO_MAX_WORDS + 16 };
+    const char *keys[MAXK], *vals[MAXK];
+    char pvals[16][64];
+    int n = 0, prep = 0, phi = -1, preset = -1;
+    for (int i = 0; i < n0; i++) {
+        int rc = rh_params_set(&np, keys0[i], vals0[i], c->why, sizeof c->why);
         if (rc < 0) return rc;
-        const rh_param_desc *d = rh_params_find(keys[i]);
+        if (strcmp(keys0[i], "preset") == 0) {
+            int q = 0;
+            preset = i;
+            for (const char *const *k = rh_params_preset_keys(); *k && q < 16 && n < MAXK; k++, q++) {
+                rh_params_get(&np, rh_params_find(*k), pvals[q], sizeof pvals[q]);
+                if (rh_params_find(*k)->scope == RH_PARAM_PREPARE) prep = 1;
+                keys[n] = *k, vals[n++] = pvals[q];
+            }
+            continue;
+        }
+        const rh_param_desc *d = rh_params_find(keys0[i]);
         if (d->scope == RH_PARAM_PREPARE) prep = 1;
-        if (strcmp(keys[i], "phi") == 0) phi = i;
+        if (strcmp(keys0[i], "phi") == 0) phi = n;
+        if (n < MAXK) keys[n] = keys0[i], vals[n++] = vals0[i];
     }
     int rc = rh_params_check(&np, c->why, sizeof c->why);
     if (rc < 0) return rc;
+    if ((rc = rhd_check_max_n(c, np.n)) < 0) return rc;
     if (prep) {
         if ((rc = renew_sample(c, &np)) < 0) return rc;
     } else {
@@ -65,10 +93,23 @@ static int set_params(rhd_call *c, int n, const char *const *keys, const char *c
     }
     int stopped = rhd_engine_changed(e, cause, 0);
     proto_ok_begin(c->out);
-    for (int i = 0; i < n; i++) {
+    const rh_params *now = rh_sim_params(e->sim);
+    for (int i = 0; i < n0; i++) { /* the keys as given, a preset's in its place, once each */
+        if (i == preset) {
+            proto_kv_str(c->out, "preset", rh_params_preset_of(now));
+            for (const char *const *k = rh_params_preset_keys(); *k; k++) {
+                int named = 0; /* given by name too: printed in that place */
+                for (int j = 0; j < n0; j++) named |= strcmp(keys0[j], *k) == 0;
+                if (named) continue;
+                char val[64];
+                rh_params_get(now, rh_params_find(*k), val, sizeof val);
+                proto_kv_str(c->out, *k, val);
+            }
+            continue;
+        }
         char val[64];
-        rh_params_get(rh_sim_params(e->sim), rh_params_find(keys[i]), val, sizeof val);
-        proto_kv_str(c->out, keys[i], val);
+        rh_params_get(now, rh_params_find(keys0[i]), val, sizeof val);
+        proto_kv_str(c->out, keys0[i], val);
     }
     kv_state(c);
     proto_kv_long(c->out, "reset", 1);
@@ -134,10 +175,16 @@ int rhd_cmd_get_param(rhd_call *c)
     const rh_params *p = rh_sim_params(c->e->sim);
     char val[64];
     for (int i = 0; i < r->argc; i++) {
-        if (!rh_params_find(r->argv[i])) {
+        if (!rh_params_find(r->argv[i]) && strcmp(r->argv[i], "preset") != 0) {
             snprintf(c->why, sizeof c->why, "unknown parameter '%.40s'", r->argv[i]);
             return RH_EINVAL;
         }
+        /* a reply has each key once, as a request must (the parser refuses duplicate keys) */
+        for (int k = 0; k < i; k++)
+            if (strcmp(r->argv[k], r->argv[i]) == 0) {
+                snprintf(c->why, sizeof c->why, "parameter '%.40s' named twice", r->argv[i]);
+                return RH_EINVAL;
+            }
     }
     proto_ok_begin(c->out);
     if (r->argc == 0) {
@@ -145,8 +192,13 @@ int rhd_cmd_get_param(rhd_call *c)
             rh_params_get(p, d, val, sizeof val);
             proto_kv_str(c->out, d->name, val);
         }
+        proto_kv_str(c->out, "preset", rh_params_preset_of(p));
     }
     for (int i = 0; i < r->argc; i++) {
+        if (strcmp(r->argv[i], "preset") == 0) {
+            proto_kv_str(c->out, "preset", rh_params_preset_of(p));
+            continue;
+        }
         rh_params_get(p, rh_params_find(r->argv[i]), val, sizeof val);
         proto_kv_str(c->out, r->argv[i], val);
     }
@@ -180,12 +232,15 @@ static const char *until_name(const rh_prog *g)
 
 int rhd_cmd_status(rhd_call *c)
 {
-    rhd_engine *e = c->e;
+    return rhd_status_write(c->e, c->out, "none", (long)((uv_hrtime() - c->e->msg_posted) / 1000));
+}
+
+int rhd_status_write(rhd_engine *e, proto_out *o, const char *busy, long queued_us)
+{
     int state = rhd_engine_state(e);
     const rh_prog *g = rh_sim_prog(e->sim);
     rh_view v;
     rh_sim_view(e->sim, &v);
-    proto_out *o = c->out;
     proto_ok_begin(o);
     proto_kv_str(o, "state", rhd_state_name(state));
     proto_kv_long(o, "n", rh_sim_params(e->sim)->n);
@@ -200,19 +255,22 @@ int rhd_cmd_status(rhd_call *c)
     proto_kv_double(o, "done", e->prog_active ? rh_sim_prog_done(e->sim) : 0.0);
     proto_kv_long(o, "clients", atomic_load(&e->q->nclients));
     proto_kv_long(o, "subscribers", rhd_engine_subscribers(e));
-    long waiters = 0;
+    long waiters = 0, stalled = 0;
     for (const rhd_peer *p = e->peers; p; p = p->next)
-        waiters += p->waiting;
+        waiters += p->waiting, stalled += p->stalled;
+    proto_kv_long(o, "stalled", stalled);
     proto_kv_long(o, "waiters", waiters);
     proto_kv_long(o, "threads", e->threads);
     rhd_files_status(e, o); /* record= record_samples= */
     rhd_stress_status(e, o); /* target motor sxy_f, under stress control only */
+    proto_kv_str(o, "busy", busy);
     /* how long this command waited for the simulation thread (held behind a wait: longer) */
-    proto_kv_long(o, "queued_us", (long)((uv_hrtime() - e->msg_posted) / 1000));
+    proto_kv_long(o, "queued_us", queued_us);
     if (state == RHD_UNSTABLE) {
         char reason[300];
         rhd_as_value(reason, sizeof reason, e->trouble);
         proto_kv_str(o, "reason", reason);
     }
-    return rhd_ok_end(c);
+    proto_kv_long(o, "step", rhd_engine_step(e));
+    return proto_end(o);
 }

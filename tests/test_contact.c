@@ -10,7 +10,8 @@
  *  3. Imposed sliding: the tangential force follows k_t * displacement up to mu F_n, then
  *     stays at mu F_n; the frictional dissipation is mu F_n times the slip; torques are
  *     -a (n x F_t) with the arm a = R - delta/2 or R; slip driven by rotation.
- *  4. The spring stays in the tangent plane, with its length, when a pair rotates rigidly.
+ *  4. The spring stays in the tangent plane, with its length, when a pair rotates rigidly
+ *     (spring=project: it is projected, |xi| cos(dtheta) per step, the loss dissipated).
  *  5. mu = 0 keeps no springs and has no tangential channel at all.
  * State is set through core/state.h where the public API has no way to do it. */
 #include <math.h>
@@ -469,6 +470,54 @@ static void test_spring_rotation(void)
     rh_sim_free(s);
 }
 
+/* spring=project (LAMMPS gran/hooke/history): the same rigid rotation projects the spring
+ * on each new tangent, |xi| = len cos(dth)^m, and the energy the projection removes is
+ * counted as frictional dissipation */
+static void test_spring_projection(void)
+{
+    rh_params p = pair_params();
+    p.mu = 1.0;
+    p.spring = RH_SPRING_PROJECT;
+    rh_sim *s = new_sim(&p);
+    const double L = 20, c = L / 2, r0 = R1 + R2 - DEL, th0 = 0.4;
+    double x[2] = {c + 0.5 * r0 * cos(th0), c - 0.5 * r0 * cos(th0)};
+    double y[2] = {c + 0.5 * r0 * sin(th0), c - 0.5 * r0 * sin(th0)}, rad[2] = {R1, R2};
+    place(s, L, x, y, rad, NULL, NULL, NULL);
+    if (s->nl.npairs != 1) exit(2);
+    long i = 0, j = s->nl.nbr[0];
+    double nx = s->x[i] - s->x[j], ny = s->y[i] - s->y[j], nr = hypot(nx, ny);
+    nx /= nr, ny /= nr;
+    const double len = 0.1, dth = 0.15;
+    double hx0 = len * ny, hy0 = -len * nx;
+    s->nl.hx[0] = hx0, s->nl.hy[0] = hy0;
+    double worst_len = 0, worst_n = 0, worst_dir = 0, worst_diss = 0, prev = len;
+    for (int m = 1; m <= 8; m++) {
+        for (long q = 0; q < 2; q++) {
+            double ux = s->x[q] - c, uy = s->y[q] - c;
+            s->x[q] = c + ux * cos(dth) - uy * sin(dth);
+            s->y[q] = c + ux * sin(dth) + uy * cos(dth);
+        }
+        rh_contact_forces(s);
+        double hx = s->nl.hx[0], hy = s->nl.hy[0], want = len * pow(cos(dth), m);
+        nx = s->x[i] - s->x[j], ny = s->y[i] - s->y[j], nr = hypot(nx, ny);
+        nx /= nr, ny /= nr;
+        double a = m * dth, ex = (hx0 * cos(a) - hy0 * sin(a)) * want / len;
+        double ey = (hx0 * sin(a) + hy0 * cos(a)) * want / len;
+        worst_len = fmax(worst_len, fabs(hypot(hx, hy) - want) / len);
+        worst_n = fmax(worst_n, fabs(hx * nx + hy * ny) / len);
+        worst_dir = fmax(worst_dir, hypot(hx - ex, hy - ey) / len);
+        double lost = 0.5 * p.kt * (prev * prev - want * want);
+        worst_diss = fmax(worst_diss, fabs(rh_sim_obs(s)->diss_fric * p.dt - lost) / lost);
+        prev = want;
+    }
+    CHECK(worst_len < 1e-14 && worst_n < 1e-14 && worst_dir < 1e-13,
+          "spring=project: |xi| = len cos(0.15)^m (%.1e), xi.n = 0 (%.1e), along the tangent (%.1e)",
+          worst_len, worst_n, worst_dir);
+    CHECK(worst_diss < 1e-9, "spring=project: the energy projected away is dissipation (%.1e)",
+          worst_diss);
+    rh_sim_free(s);
+}
+
 /* ---- 5. mu = 0 ------------------------------------------------------------------------ */
 
 static void test_mu0(void)
@@ -517,6 +566,7 @@ int main(void)
     test_pair_order();
     test_sliding();
     test_spring_rotation();
+    test_spring_projection();
     test_mu0();
     return tu_finish("test_contact");
 }

@@ -277,7 +277,9 @@ static void test_small_boxes(void)
     const int ncells[] = {0, 0, 3, 3, 4, 4, 7};
     for (int b = 0; b < 7; b++) {
         const double L = Ls[b];
-        const long n = (long)(0.9 * L * L / 1.16) + 4; /* dense, overlaps allowed */
+        /* dense, overlaps allowed, phi up to about 0.85: a configuration phi's range allows
+         * (rh_config_check refuses more than 0.95, as set-phi does) */
+        const long n = (long)(0.85 * L * L / 1.16) + 1;
         rh_sim *s = make(n, 0.5, 1.0, 0.1, 0.3);
         if (!s) {
             CHECK(0, "sample created");
