@@ -63,10 +63,14 @@ int rh_ctrl_check(const rh_ctrl *c, char *why, size_t whylen)
     return 0;
 }
 
+/* The error in the frame of the direction d (control.h, "Reversal"). */
 static double error_of(const rh_ctrl *c)
 {
-    if (!(c->target > 0)) return -E_MAX; /* let go */
-    double x = c->sigma_f / c->target;
+    const double t = c->dir * c->target, s = c->dir * c->sigma_f;
+    const double r = c->target != 0 ? fabs(c->target) : c->ref;
+    if (!(r > 0)) return -E_MAX;           /* nothing to hold: let go */
+    if (t <= 0 && !(s < t)) return -E_MAX; /* turning the wrong way: brake (also NaN) */
+    double x = t > 0 ? s / t : 1.0 - 2.0 * (t - s) / r;
     double e = x >= 0.5 ? 1.0 - x : x > 0.25 / E_MAX ? 0.25 / x : E_MAX; /* also NaN */
     return e < -E_MAX ? -E_MAX : e;
 }
@@ -84,11 +88,16 @@ static int state_of(const rh_ctrl *c, int prev)
 void rh_ctrl_start(rh_ctrl *c, double target, double gdot, double sigma)
 {
     const double lo = log(c->rate_min), hi = log(c->rate_max);
-    c->target = target > 0 ? target : 0.0;
-    c->lnrate = gdot > c->rate_min ? log(gdot) : lo;
+    c->target = isfinite(target) ? target : 0.0;
+    c->dir = gdot < 0 || (gdot == 0 && c->target < 0) ? -1 : 1;
+    c->lnrate = fabs(gdot) > c->rate_min ? log(fabs(gdot)) : lo;
     if (!(c->lnrate <= hi)) c->lnrate = hi;
     c->lnslow = c->lnrate;
     c->sigma_f = isfinite(sigma) ? sigma : 0.0;
+    if (c->target != 0)
+        c->ref = fabs(c->target);
+    else if (!(c->ref > 0 && isfinite(c->ref)))
+        c->ref = fabs(c->sigma_f);
     c->e = c->eslow = error_of(c);
     c->motor = state_of(c, RH_MOTOR_TRACKING);
     c->changed = 0;
@@ -96,16 +105,20 @@ void rh_ctrl_start(rh_ctrl *c, double target, double gdot, double sigma)
 
 double rh_ctrl_rate(const rh_ctrl *c)
 {
-    if (!(c->lnrate > log(c->rate_min))) return 0.0;
-    if (c->lnrate >= log(c->rate_max)) return c->rate_max;
+    /* standing: also while it leaves the floor (the state's hysteresis), and while a motor
+     * at the floor hunts for the direction of a stress at the target */
+    if (c->motor == RH_MOTOR_ARRESTED || !(c->lnrate > log(c->rate_min))) return 0.0;
+    if (c->lnrate >= log(c->rate_max)) return c->dir * c->rate_max;
     double r = exp(c->lnrate);
-    return r < c->rate_max ? r : c->rate_max;
+    return c->dir * (r < c->rate_max ? r : c->rate_max);
 }
 
 void rh_ctrl_update(rh_ctrl *c, double sxy, double dt)
 {
     const double lo = log(c->rate_min), hi = log(c->rate_max);
     if (!isfinite(sxy)) sxy = c->sigma_f;
+    if (c->dir != -1) c->dir = 1;
+    if (c->target != 0) c->ref = fabs(c->target); /* a ramp moves it */
     /* The clock.  Near the set point (the error averaged over tau below E_FAST) it runs on
      * strain at low rates, with the rate averaged over SLOW clock times (or the rate now,
      * when that is higher: the clock is never slower than the present rate implies); far
@@ -121,12 +134,34 @@ void rh_ctrl_update(rh_ctrl *c, double sxy, double dt)
     double ds = dt / tau_eff;
     if (!(ds <= DS_MAX / FILTER_RATIO)) ds = DS_MAX / FILTER_RATIO;
     /* inertia: the motor feels the stress through a first-order filter */
-    c->sigma_f += FILTER_RATIO * ds * (sxy - c->sigma_f);
+    const double dsig = FILTER_RATIO * ds * (sxy - c->sigma_f);
+    c->sigma_f += dsig;
     c->e = error_of(c);
+    /* Braking in time.  A solid's stress follows the strain, and a motor that brakes only
+     * at the set point (e-folds of the rate at E_MAX per tau_eff) overshoots it by about as
+     * much as it came.  Braking takes the stress on by ~ its pace times tau_eff / E_MAX, the
+     * filter's lag as much again, the sample's own lag about as much (measured on jammed
+     * samples: a factor 2 left recoils 40% past zero stress, 3 lands on it): brake when the
+     * distance left is less than 3 times that.  Only where no steady flow is being tracked:
+     * turning against the target's sign or towards a zero target (a recoil), and far from
+     * the set point (the averaged error beyond E_FAST: a step, a start from rest); near the
+     * set point the pace is the stress noise and would bias the mean. */
+    if ((c->dir * c->target <= 0 || c->eslow > E_FAST) && c->e > 0 &&
+        c->dir * (c->target - c->sigma_f) < 3.0 * c->dir * dsig / ds * (1.0 / E_MAX))
+        c->e = -E_MAX;
+    /* past the target and still moving away from it, far from the set point: a solid
+     * overshot (a liquid's stress falls as the rate does) - brake as fast as possible */
+    if (c->eslow < -E_FAST && c->e < 0 && c->dir * dsig > 0) c->e = -E_MAX;
     /* the rate follows the filtered error, in ln gdot; clamped (no wind-up) */
     c->lnrate += ds * c->e;
     if (c->lnrate < lo) c->lnrate = lo;
     if (c->lnrate > hi) c->lnrate = hi;
+    /* reversal: standing, with the stress still beyond the target in the direction of
+     * turning (s > t), the motor turns the other way (a recoil; a negative target) */
+    if (c->lnrate <= lo && c->dir * c->sigma_f > c->dir * c->target && c->ref > 0) {
+        c->dir = -c->dir;
+        c->e = error_of(c);
+    }
     double a = dt / c->tau; /* on time: an average that cannot freeze with a slow clock */
     c->eslow += (a < 1 ? a : 1) * (c->e - c->eslow);
     if (h > 0)

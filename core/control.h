@@ -25,8 +25,23 @@
  * damped for sigma ~ gdot^2 and overdamped for flatter flow curves.  The rate lives in
  * [rate_min, rate_max]: at the floor the motor stands (the step uses gdot = 0: arrested),
  * at the ceiling it is saturated (the sample cannot carry the target in steady flow below
- * rate_max); u is clamped there (no wind-up).  A target of 0 lets go: the rate is driven
- * down at the fastest pace (e = -8) and stops.
+ * rate_max); u is clamped there (no wind-up).
+ *
+ * Reversal.  The motor turns either way: gdot = d exp(u), d = +-1, and the law above is
+ * written in the frame of d (s = d sigma_f, t = d sigma_t).  For t > 0 it is the law above.
+ * For t <= 0 (a zero target, or one against the direction of turning) a stress s > t
+ * brakes at the fastest pace (e = -8); s < t drives the motor on with e(x),
+ * x = 1 - 2 (t - s) / r, r = |sigma_t| or for sigma_t = 0 the last non-zero |sigma_t| (else
+ * the stress when the programme began): a sample recoiling towards its target.  A motor at
+ * the floor whose stress is still beyond the target (s > t) reverses: d = -d.  So an elastic
+ * sample released (sigma_t = 0) after creep recoils, a solid pushed past a small target is
+ * strained back, and a negative target shears the other way, the mirror image of a
+ * positive one.  With no scale at all (target 0 on a sample without stress) the motor lets
+ * go and stands.  Where no steady flow is tracked (t <= 0, or the averaged error beyond 1/2
+ * in size) the motor brakes in time: at e = -8 once the distance t - s is below 3 x the
+ * stress's pace times tau_eff / 8, and at e = -8 while the stress is past the target and
+ * still moving away (a solid overshot): a solid's stress follows the strain, and braking at
+ * the set point would overshoot it by as much as it came.
  *
  * Oscillation.  Strain-controlled: gamma(t) = gamma0 sin(omega t) exactly at the end of
  * every step (a cycle is a whole number M of steps, omega = 2 pi / (M dt), so the stress
@@ -62,6 +77,8 @@ typedef struct rh_ctrl {
     double sigma_f; /* filtered stress */
     double e;       /* relative error of the last update */
     double shifted; /* rate the particles' velocities were last shifted to (sim.c) */
+    double ref;     /* r: the stress scale of the relative error (the last |target| > 0) */
+    int dir;        /* d = +1 or -1: the direction the motor turns */
     int motor;      /* enum rh_motor */
     int changed;    /* 1: the motor's state changed at the last update */
 } rh_ctrl;
@@ -70,11 +87,14 @@ void rh_ctrl_defaults(rh_ctrl *c);
 /* The settings in range: tau in (0, 1e9], gamma in [0, 1e3], 0 < rate_min < rate_max <=
  * RH_CTRL_RATE_LIMIT.  RH_ERANGE with a message otherwise. */
 int rh_ctrl_check(const rh_ctrl *c, char *why, size_t whylen);
-/* Starts the motor at the rate gdot (negative counts as 0) with the filtered stress sigma
- * (the best estimate of the stress now), towards target >= 0; keeps the settings. */
+/* Starts the motor at the rate gdot (its sign gives the direction; 0: that of the target,
+ * + for a zero target) with the filtered stress sigma (the best estimate of the stress now),
+ * towards target (either sign); keeps the settings, and the stress scale c->ref for a zero
+ * target when it is positive (a motor that keeps running). */
 void rh_ctrl_start(rh_ctrl *c, double target, double gdot, double sigma);
-/* The rate the motor drives now: exp(u), or 0 when arrested.  Never negative, never above
- * rate_max, never NaN. */
+/* The rate the motor drives now: d exp(u), or 0 when arrested (at the floor, and until u
+ * leaves it by the state's hysteresis).  |rate| never above rate_max,
+ * never NaN. */
 double rh_ctrl_rate(const rh_ctrl *c);
 /* One step of the motor after a step of length dt that measured the stress sxy (a
  * non-finite sxy is ignored).  Sets c->changed. */

@@ -81,7 +81,7 @@ int rhd_cmd_set_stress(rhd_call *c)
     memset(&g, 0, sizeof g);
     g.kind = RH_PROG_STRESS;
     double target;
-    int rc = rhd_arg_double(c, 0, "sigma", 0, MAX_STRESS, &target);
+    int rc = rhd_arg_double(c, 0, "sigma", -MAX_STRESS, MAX_STRESS, &target);
     if (rc == 0) rc = rhd_prog_length(c, &g, RHD_LEN_OPTIONAL, "");
     if (rc == 0) rc = motor_setup(c, &g.ctrl);
     if (rc < 0) return rc;
@@ -108,8 +108,8 @@ int rhd_cmd_ramp_stress(rhd_call *c)
     rh_prog g;
     memset(&g, 0, sizeof g);
     g.kind = RH_PROG_STRESS_RAMP;
-    int rc = rhd_arg_double(c, 0, "from", 0, MAX_STRESS, &g.from);
-    if (rc == 0) rc = rhd_arg_double(c, 1, "to", 0, MAX_STRESS, &g.to);
+    int rc = rhd_arg_double(c, 0, "from", -MAX_STRESS, MAX_STRESS, &g.from);
+    if (rc == 0) rc = rhd_arg_double(c, 1, "to", -MAX_STRESS, MAX_STRESS, &g.to);
     if (rc < 0) return rc;
     if (c->req->argc == 3) {
         const char *mode = c->req->argv[2];
@@ -120,8 +120,8 @@ int rhd_cmd_ramp_stress(rhd_call *c)
         }
         g.logramp = strcmp(mode, "log") == 0;
     }
-    if (g.logramp && !(g.from > 0 && g.to > 0)) {
-        snprintf(c->why, sizeof c->why, "a log ramp needs positive stresses");
+    if (g.logramp && !(g.from * g.to > 0)) {
+        snprintf(c->why, sizeof c->why, "a log ramp needs two stresses of one sign, neither zero");
         return RH_ERANGE;
     }
     if ((rc = rhd_prog_length(c, &g, RHD_LEN_REQUIRED, usage)) < 0) return rc;
@@ -206,15 +206,15 @@ int rhd_cmd_get_moduli(rhd_call *c)
     proto_kv_long(o, "skip", osc->skip);
     proto_kv_long(o, "done", osc->done / osc->period);
     proto_kv_long(o, "analysed", r.cycles);
-    proto_kv_double(o, "gp", r.gp);
-    proto_kv_double(o, "gp_err", r.gp_err);
-    proto_kv_double(o, "gpp", r.gpp);
-    proto_kv_double(o, "gpp_err", r.gpp_err);
-    proto_kv_double(o, "tan_delta", r.tan_delta);
-    proto_kv_double(o, "eta_star", r.eta_star);
-    proto_kv_double(o, "i3", r.i3);
-    proto_kv_double(o, "i5", r.i5);
-    proto_kv_double(o, "sxy_mean", r.mean);
+    rhd_kv_meas(o, "gp", r.gp);
+    rhd_kv_meas(o, "gp_err", r.gp_err);
+    rhd_kv_meas(o, "gpp", r.gpp);
+    rhd_kv_meas(o, "gpp_err", r.gpp_err);
+    rhd_kv_meas(o, "tan_delta", r.tan_delta);
+    rhd_kv_meas(o, "eta_star", r.eta_star);
+    rhd_kv_meas(o, "i3", r.i3);
+    rhd_kv_meas(o, "i5", r.i5);
+    rhd_kv_meas(o, "sxy_mean", r.mean);
     return rhd_ok_end(c);
 }
 
@@ -334,15 +334,15 @@ static void kv_dwell(proto_out *o, const char *name, const rh_dwell_res *d)
     snprintf(k, sizeof k, "n_%s", name);
     proto_kv_long(o, k, d->count);
     snprintf(k, sizeof k, "dwell_strain_%s", name);
-    proto_kv_double(o, k, d->strain);
+    rhd_kv_meas(o, k, d->strain);
     snprintf(k, sizeof k, "dwell_strain_%s_err", name);
-    proto_kv_double(o, k, d->strain_err);
+    rhd_kv_meas(o, k, d->strain_err);
     snprintf(k, sizeof k, "dwell_time_%s", name);
-    proto_kv_double(o, k, d->time);
+    rhd_kv_meas(o, k, d->time);
     snprintf(k, sizeof k, "dwell_time_%s_err", name);
-    proto_kv_double(o, k, d->time_err);
+    rhd_kv_meas(o, k, d->time_err);
     snprintf(k, sizeof k, "frac_%s", name);
-    proto_kv_double(o, k, d->frac);
+    rhd_kv_meas(o, k, d->frac);
 }
 
 int rhd_cmd_get_switches(rhd_call *c)
@@ -363,12 +363,12 @@ int rhd_cmd_get_switches(rhd_call *c)
     proto_kv_long(o, "switches", r.switches);
     proto_kv_long(o, "to_solid", r.to_solid);
     proto_kv_long(o, "to_fluid", r.to_fluid);
-    proto_kv_double(o, "rate_strain", r.rate_strain);
-    proto_kv_double(o, "rate_time", r.rate_time);
+    rhd_kv_meas(o, "rate_strain", r.rate_strain);
+    rhd_kv_meas(o, "rate_time", r.rate_time);
     kv_dwell(o, "solid", &r.solid);
     kv_dwell(o, "fluid", &r.fluid);
-    proto_kv_double(o, "current_strain", r.current_strain);
-    proto_kv_double(o, "current_time", r.current_time);
+    rhd_kv_meas(o, "current_strain", r.current_strain);
+    rhd_kv_meas(o, "current_time", r.current_time);
     proto_kv_double(o, "strain", r.strain);
     proto_kv_double(o, "time", r.time);
     return rhd_ok_end(c);

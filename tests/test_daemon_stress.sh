@@ -35,8 +35,8 @@ dl_cmd a "prepare"
 dl_check "prepare N=200 phi=0.84" dl_prefix "$DL_REPLY" "ok n=200 phi=0.83999999999999997 "
 
 # ---- errors ----
-dl_cmd a "set-stress -1"
-dl_check "set-stress -1: err out-of-range" dl_prefix "$DL_REPLY" "err out-of-range "
+dl_cmd a "set-stress -2e6"
+dl_check "set-stress -2e6: err out-of-range" dl_prefix "$DL_REPLY" "err out-of-range "
 dl_cmd a "set-stress 0.01 tau=0"
 dl_check "set-stress tau=0: err out-of-range" dl_prefix "$DL_REPLY" "err out-of-range "
 dl_cmd a "set-stress 0.01 max=11"
@@ -110,13 +110,24 @@ dl_cmd a "get-stress"
 dl_check "get-stress under stress control: rate = 0.01 at the ceiling, rate_err finite" \
     test "$(finite "$(kv rate_err)" && echo f)/$(gt "$(kv rate)" 0.005 && echo r)" = "f/r"
 
-# ---- target 0: the motor stops ----
-dl_cmd a "set-stress 0 time=100"
+# ---- target 0: the motor stops, then the jammed sample recoils and comes to rest ----
+dl_cmd a "set-stress 0 time=400"
 dl_check "set-stress 0 from flow" test "$(kv prog)/$(kv target)" = "stress/0"
-dl_cmd a "wait" 60
+dl_cmd a "wait" 120
 dl_check "event motor state=arrested" dl_async_has "event motor state=arrested "
+# where the motor stands at the end depends on when the commands above landed (wall
+# clock): the sample may still be recoiling slowly, or the motor hunt about zero; so the
+# test is that over a further window at zero stress the sample does not flow forwards (its
+# mean rate is a recoil or zero) and the motor's rate stays small
+dl_cmd a "set-stress 0 time=200"
+dl_cmd a "reset-stats"
+dl_cmd a "wait" 120
+dl_cmd a "get-stress"
+g0=$(kv rate)
 dl_cmd a "status"
-dl_check "arrested: gdot=0 afterwards" test "$(kv gdot)" = 0
+g1=$(kv gdot)
+dl_check "at rest afterwards: mean rate $g0 <= 1e-6 (no forward flow), |gdot| = ${g1#-} < 2e-3" \
+    awk -v g="$g0" -v h="$g1" 'BEGIN { exit !(g == g + 0 && g <= 1e-6 && h == h + 0 && h < 2e-3 && h > -2e-3) }'
 
 # ---- a stress ramp ----
 dl_cmd a "set-rate 0.003"
@@ -189,8 +200,24 @@ for l in "${DL_ASYNC[@]}"; do dl_prefix "$l" "event switch " && sw1=$l && break;
 dl_check "event switch keys" \
     test "$(dl_keys "$sw1")" = "to step time strain on value dwell_strain dwell_time"
 dl_cmd a "get-switches"
-dl_check "get-switches: reply keys" \
-    keys_are "on low high state switches to_solid to_fluid rate_strain rate_time n_solid dwell_strain_solid dwell_strain_solid_err dwell_time_solid dwell_time_solid_err frac_solid n_fluid dwell_strain_fluid dwell_strain_fluid_err dwell_time_fluid dwell_time_fluid_err frac_fluid current_strain current_time strain time step"
+# a mean of no dwells and the error of one are left out, never nan
+sw_keys() { # the expected keys for n_solid, n_fluid
+    local k="on low high state switches to_solid to_fluid rate_strain rate_time" st n
+    for st in solid fluid; do
+        n=$1
+        shift
+        k+=" n_$st"
+        [ "$n" -lt 1 ] || k+=" dwell_strain_$st"
+        [ "$n" -lt 2 ] || k+=" dwell_strain_${st}_err"
+        [ "$n" -lt 1 ] || k+=" dwell_time_$st"
+        [ "$n" -lt 2 ] || k+=" dwell_time_${st}_err"
+        k+=" frac_$st"
+    done
+    echo "$k current_strain current_time strain time step"
+}
+dl_check "get-switches: reply keys (n_solid=$(kv n_solid) n_fluid=$(kv n_fluid))" \
+    keys_are "$(sw_keys "$(kv n_solid)" "$(kv n_fluid)")"
+dl_check "get-switches: no nan" bash -c '[[ " $1 " != *"=nan "* ]]' _ "$DL_REPLY"
 dl_check "get-switches counts the events ($(kv switches))" test "$(kv switches)" = "$nsw"
 dl_check "to_solid + to_fluid = switches" test $(($(kv to_solid) + $(kv to_fluid))) = "$(kv switches)"
 dl_check "dwell times finite" \

@@ -9,12 +9,13 @@
  *    equals the target to 1% (integral action, no bias).
  * 3. A Herschel-Bulkley sample (yield stress, sigma_ss = sigma_y + K sqrt(gdot), lag over a
  *    strain of 0.02): target 1.5 sigma_y settles onto the rate that carries it.
- * 4. An elastic solid (sigma = G gamma): the creep stops (arrested, rate exactly 0) with
- *    the stress above the target but within 6x of it (the overshoot docs/model.md
- *    describes); the rate never goes negative.
+ * 4. Solids: the motor reverses.  A Kelvin-Voigt solid creeps onto the target (strained
+ *    back after the overshoot) and recoils fully when released; a purely elastic one stays
+ *    within [0.2, 6] x the target.  A negative target is the mirror image of a positive
+ *    one, bit for bit.
  * 5. Saturation: a target the sample cannot carry below rate_max: saturated, the rate at
  *    rate_max and no wind-up (a reachable target afterwards is tracked again within 6 tau).
- * 6. Garbage in: NaN, inf, +-1e300 stresses and target 0 keep the rate in [0, rate_max],
+ * 6. Garbage in: NaN, inf, +-1e300 stresses and target 0 keep |rate| <= rate_max,
  *    finite; target 0 stops the motor.
  * Then the simulated sample (N = 400):
  * 7. Newtonian regime (phi = 0.7, zeta = 1): the steady rate under stress control at the
@@ -27,8 +28,9 @@
  * 9. Hard cases on a jammed sample (phi = 0.84, yield stress ~ 8.5e-3): from rest with a
  *    target 100 x the yield stress, the motor saturates at rate_max with finite stress and
  *    no instability; 1.5 x the yield stress: it comes off the ceiling and tracks; half the
- *    yield stress: the creep dies out; target 0: it stands with rate exactly 0;
- *    100 x again: saturated again; the rate is never negative or NaN.
+ *    yield stress: the creep dies out; target 0: the sample recoils (the motor reverses),
+ *    then comes to rest (|rate| < 1e-5, the strain still by less than 1e-3 of the
+ *    recoil); 100 x again: saturated again; the rate is never NaN nor beyond the ceiling.
  * 10. A stress ramp up and down (ramp-stress): the target follows the ramp, the rate rises
  *    and falls with it, and the ramp ends on time.
  * 11. Checkpoints: a stress programme and an oscillation saved half-way and loaded go on
@@ -181,28 +183,64 @@ static void synthetic(gsl_rng *rng)
               rh_ctrl_rate(&c), want, t5);
     }
 
-    /* 4. elastic solid: creep stops */
-    {
-        plant p = {.kind = 2, .g = 0.2};
+    /* 4. solids: the motor reverses.  A Kelvin-Voigt solid (sigma = G gamma + eta gdot, the
+     * drag of a jammed sample) creeps onto the target and stands there; released (target 0)
+     * it recoils all the way.  A purely elastic one (no damping at all) is strained back
+     * after the overshoot and stays within a bound of the target. */
+    for (int kv = 1; kv >= 0; kv--) {
+        const double g = 0.2, eta = kv ? 1.0 : 0.0;
+        double strain = 0, sig = 0, minrate = INFINITY, maxs = 0;
         rh_ctrl c;
         motor_start(&c, RH_CTRL_GAMMA, 1e-3, 0, 0);
-        double minrate = INFINITY, maxs = 0;
-        int arrested_at = -1;
         for (long i = 1; i <= 300000; i++) {
-            double s = plant_step(&p, rh_ctrl_rate(&c), rng);
-            rh_ctrl_update(&c, s, DT);
-            minrate = fmin(minrate, rh_ctrl_rate(&c));
-            maxs = fmax(maxs, s);
-            if (arrested_at < 0 && c.motor == RH_MOTOR_ARRESTED && i > 10) arrested_at = (int)i;
+            double r = rh_ctrl_rate(&c);
+            strain += r * DT;
+            sig = g * strain + eta * r;
+            rh_ctrl_update(&c, sig, DT);
+            minrate = fmin(minrate, r);
+            maxs = fmax(maxs, sig);
         }
-        CHECK(c.motor == RH_MOTOR_ARRESTED && rh_ctrl_rate(&c) == 0.0 && minrate >= 0,
-              "elastic solid from rest: the creep stops (arrested after %.0f time, rate 0, never "
-              "negative)",
-              arrested_at * DT);
-        CHECK(p.sigma >= 1e-3 && p.sigma < 6e-3,
-              "... at stress %.4g for a target 1e-3: above it (a motor that cannot reverse "
-              "overshoots a solid; docs/model.md)",
-              p.sigma);
+        if (kv) {
+            CHECK(minrate < 0 && fabs(sig / 1e-3 - 1) < 0.01 && c.motor == RH_MOTOR_ARRESTED,
+                  "Kelvin-Voigt solid from rest, target 1e-3: overshoots to %.3g, is strained "
+                  "back (rate down to %.2g) and stands at %.5g",
+                  maxs, minrate, sig);
+            double crept = strain;
+            rh_ctrl_start(&c, 0, rh_ctrl_rate(&c), c.sigma_f);
+            for (long i = 1; i <= 100000; i++) {
+                double r = rh_ctrl_rate(&c);
+                strain += r * DT;
+                rh_ctrl_update(&c, g * strain + eta * r, DT);
+            }
+            CHECK(fabs(strain) < 0.01 * crept && c.motor == RH_MOTOR_ARRESTED,
+                  "... released (target 0): recoils from strain %.4g to %.2g in 1000 time, "
+                  "stands",
+                  crept, strain);
+        } else {
+            CHECK(minrate < 0 && maxs < 6e-3 && sig > 0.2e-3 && sig < 6e-3 &&
+                      fabs(rh_ctrl_rate(&c)) < 1e-4,
+                  "purely elastic solid from rest: the motor reverses (rate down to %.2g), the "
+                  "stress stays within [0.2, 6] x the target (max %.3g, now %.3g)",
+                  minrate, maxs, sig);
+        }
+    }
+    /* the mirror image: a negative target on a Newtonian sample drives the rates of the
+     * positive one with the opposite sign, bit for bit */
+    {
+        rh_ctrl cp, cm;
+        motor_start(&cp, RH_CTRL_GAMMA, 3e-3, 0, 0);
+        motor_start(&cm, RH_CTRL_GAMMA, -3e-3, 0, 0);
+        int mirror = cm.dir == -1;
+        for (long i = 1; i <= 100000; i++) {
+            double rp = rh_ctrl_rate(&cp), rm = rh_ctrl_rate(&cm);
+            if (rm != -rp) mirror = 0;
+            rh_ctrl_update(&cp, 0.3 * rp, DT);
+            rh_ctrl_update(&cm, 0.3 * rm, DT);
+        }
+        CHECK(mirror && fabs(rh_ctrl_rate(&cm) / -1e-2 - 1) < 1e-6,
+              "target -3e-3 on eta = 0.3: rate %.6g = -sigma_t/eta, the mirror image of +3e-3 "
+              "at every step",
+              rh_ctrl_rate(&cm));
     }
 
     /* 5. saturation without wind-up */
@@ -240,10 +278,11 @@ static void synthetic(gsl_rng *rng)
         for (int rep = 0; rep < 20000; rep++) {
             rh_ctrl_update(&c, junk[rep % 8], DT);
             double g = rh_ctrl_rate(&c);
-            if (!(g >= 0 && g <= c.rate_max) || !isfinite(c.lnrate) || !isfinite(c.sigma_f)) ok = 0;
+            if (!(fabs(g) <= c.rate_max) || !isfinite(c.lnrate) || !isfinite(c.sigma_f)) ok = 0;
         }
         CHECK(ok,
-              "NaN, +-inf, +-1e300 stresses: the rate stays in [0, rate_max], the state finite");
+              "NaN, +-inf, +-1e300 stresses: the rate stays in [-rate_max, rate_max], the state "
+              "finite");
         motor_start(&c, RH_CTRL_GAMMA, 1e-3, 1e-2, 1e-3);
         double g0 = rh_ctrl_rate(&c);
         rh_ctrl_update(&c, NAN, DT);
@@ -294,7 +333,7 @@ static int start_stress(rh_sim *s, int kind, double target, double from, double 
 /* What stepping saw. */
 typedef struct watch {
     double min_rate, max_rate, max_lag;
-    int bad; /* a NaN or negative rate, or a failed step */
+    int bad; /* a NaN rate or one beyond the ceiling, a non-finite stress, a failed step */
     int events;
     double t_saturated;
 } watch;
@@ -311,13 +350,14 @@ static int run_for(rh_sim *s, rh_meas *m, double time, watch *w)
         }
         if (m) rh_meas_update(m, s);
         double g = s->obs.gdot;
-        if (!(g >= 0) || !isfinite(s->obs.sxy)) w->bad = 1;
+        if (!(fabs(g) <= 10.0) || !isfinite(s->obs.sxy)) w->bad = 1;
         w->min_rate = fmin(w->min_rate, g);
         w->max_rate = fmax(w->max_rate, g);
         const rh_prog *pg = rh_sim_prog(s);
         if (pg->kind == RH_PROG_STRESS || pg->kind == RH_PROG_STRESS_RAMP) {
-            double lag = fabs(s->gdot - pg->ctrl.shifted) / fmax(s->gdot, pg->ctrl.shifted);
-            if (s->gdot > 0) w->max_lag = fmax(w->max_lag, lag);
+            double lag =
+                fabs(s->gdot - pg->ctrl.shifted) / fmax(fabs(s->gdot), fabs(pg->ctrl.shifted));
+            if (s->gdot != 0) w->max_lag = fmax(w->max_lag, lag);
             w->events += pg->ctrl.changed;
             if (pg->ctrl.changed && pg->ctrl.motor == RH_MOTOR_SATURATED && isnan(w->t_saturated))
                 w->t_saturated = s->time;
@@ -386,7 +426,7 @@ static void newtonian(void)
           "Newtonian step x2: over [10, 30] tau_eff (tau_eff = %.0f) the mean stress is %+.2f%% "
           "off the target (tolerance 5%%); rate %.4g (x%.2f)",
           te, 100 * (st.sxy.mean / sig1 - 1), st.rate.mean, st.rate.mean / sc.rate.mean);
-    CHECK(!w.bad && w.max_lag <= 1e-3 * (1 + 1e-9),
+    CHECK(!w.bad && w.min_rate > 0 && w.max_lag <= 1e-3 * (1 + 1e-9),
           "... the rate stayed positive and finite, the particles lagged the flow's rate by at "
           "most %.2g (SHIFT_TOL 1e-3)",
           w.max_lag);
@@ -421,7 +461,8 @@ static void plastic(void)
         "plastic step x1.1: over [10, 30] tau_eff (tau_eff = %.0f) the mean stress is %+.2f%% off "
         "the target (tolerance 5%%); rate %.4g (from %g)",
         te, 100 * (st.sxy.mean / sig1 - 1), st.rate.mean, g0);
-    CHECK(!w.bad && w.max_lag <= 1e-3 * (1 + 1e-9), "... rate positive, lag %.2g", w.max_lag);
+    CHECK(!w.bad && w.min_rate > 0 && w.max_lag <= 1e-3 * (1 + 1e-9), "... rate positive, lag %.2g",
+          w.max_lag);
 
     /* 9. hard cases on the jammed sample */
     double sy = rc.sxy.mean;
@@ -454,17 +495,22 @@ static void plastic(void)
     double mid = s->strain;
     run_for(s, NULL, 200, &w);
     double late = s->strain - mid, crept = s->strain - strain0;
-    CHECK(!w.bad && late < 0.03 * first && s->gdot < 1e-2 * flowing && w.min_rate >= 0,
+    CHECK(!w.bad && fabs(late) < 0.03 * first && fabs(s->gdot) < 1e-2 * flowing,
           "then half the yield stress: the creep dies out (strain %.3g in the first 200 time, "
-          "%.2g in the last 200; %.3g in all; rate %.2g), never negative; the stress left is "
-          "%.3g (a jammed sample cannot be strained back)",
+          "%.2g in the last 200; %.3g in all; rate %.2g); the stress left is %.3g",
           first, late, crept, s->gdot, s->obs.sxy);
     mc->target = 0;
-    run_for(s, NULL, 300, &w);
+    double held = s->strain;
+    watch_init(&w);
+    run_for(s, NULL, 400, &w);
     double last = s->strain;
     run_for(s, NULL, 50, &w);
-    CHECK(!w.bad && pg->ctrl.motor == RH_MOTOR_ARRESTED && s->gdot == 0 && s->strain == last,
-          "target 0: the motor stops, rate exactly 0");
+    CHECK(!w.bad && w.min_rate < 0 && last < held && fabs(s->gdot) < 1e-5 &&
+              fabs(s->strain - last) < 1e-3 * (held - last),
+          "target 0: the sample recoils (strain %.4g -> %.4g, rate down to %.2g), then the "
+          "motor comes to rest (stress %.3g; motor %s, rate %.3g, strain %.3g in the last 50)",
+          held, last, w.min_rate, s->obs.sxy, rh_motor_name(pg->ctrl.motor), s->gdot,
+          s->strain - last);
     mc->target = 100 * sy;
     watch_init(&w);
     run_for(s, NULL, 150, &w);
