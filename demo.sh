@@ -3,8 +3,11 @@
 # the default protocol (a flow curve of the paper's suspension at phi = 0.79, N = 500,
 # shear rates 1e-2 .. 1e-4), prints its table and writes its plot to out/flow-curve.png,
 # then stops the daemon.  A few minutes on two cores.
+# ./demo.sh --view also serves the live view (rheoview) on 127.0.0.1:${VIEW_PORT:-7180}.
 set -euo pipefail
 cd "$(dirname "$0")"
+view=0
+[ "${1:-}" = --view ] && view=1
 scripts/setup.sh
 
 mkdir -p out
@@ -12,7 +15,9 @@ tmp=$(mktemp -d /tmp/rheod-demo.XXXXXX)
 sock="$tmp/rheod.sock"
 build/bin/rheod --socket "$sock" --data-dir out --log "$tmp/rheod.log" &
 pid=$!
+vpid=
 cleanup() {
+    [ -z "$vpid" ] || kill "$vpid" 2>/dev/null || true
     build/bin/rheoctl --socket "$sock" shutdown >/dev/null 2>&1 || kill "$pid" 2>/dev/null || true
     wait "$pid" 2>/dev/null || true
     rm -rf "$tmp"
@@ -20,6 +25,12 @@ cleanup() {
 trap cleanup EXIT
 for _ in $(seq 100); do [ -S "$sock" ] && break; sleep 0.1; done
 [ -S "$sock" ] || { echo "demo: rheod did not start" >&2; cat "$tmp/rheod.log" >&2; exit 1; }
+if [ $view = 1 ]; then
+    build/bin/rheoview --socket "$sock" --listen "127.0.0.1:${VIEW_PORT:-7180}" &
+    vpid=$!
+    sleep 0.5
+    echo "== the live view: open http://127.0.0.1:${VIEW_PORT:-7180}/ in a browser"
+fi
 
 echo "== flow curve: phi=0.79, N=500 (the table: out/flow-curve/flow-curve.tsv)"
 client/protocols/flow-curve.sh --socket "$sock" --phi 0.79 --n 500 \
