@@ -43,6 +43,13 @@ if(RHEOD_SANITIZE)
 endif()
 
 add_compile_definitions(RHEOD_VERSION="${PROJECT_VERSION}")
+# rheod_commit.h: the commit the binaries were built from (rheod --version), checked at
+# every build
+add_custom_target(rheod_commit ALL
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${PROJECT_BINARY_DIR}/gen/rheod_commit.h
+          -P ${PROJECT_SOURCE_DIR}/cmake/commit.cmake
+  BYPRODUCTS ${PROJECT_BINARY_DIR}/gen/rheod_commit.h
+  COMMENT "rheod_commit.h")
 
 add_subdirectory(core)
 add_subdirectory(protocol)

@@ -27,7 +27,9 @@ static void usage(FILE *f)
           "\n"
           "connection:\n"
           "  -s, --socket PATH   Unix socket of rheod (default: $RHEOD_SOCKET)\n"
-          "      --tcp HOST:PORT connect over TCP instead\n"
+          "      --tcp HOST:PORT connect over TCP instead, and authenticate with the token\n"
+          "      --token-file F  in F (default: $RHEOD_TOKEN_FILE, else the socket's\n"
+          "                      PATH.token, which rheod --tcp writes)\n"
           "      --timeout S     give up (exit 2) when a reply takes longer than S seconds\n"
           "                      (follow: when no line comes for S seconds)\n"
           "output:\n"
@@ -76,6 +78,44 @@ int rc_fail(int code, const char *why)
     return RC_EXIT_CONN;
 }
 
+/* `auth TOKEN` with the token of the file the options name: TCP connections must give it
+ * before any other command. */
+static int authenticate(const rc_opts *o, rc_conn *c, char *why, size_t wl)
+{
+    char path[4096];
+    const char *file = o->token_file ? o->token_file : getenv("RHEOD_TOKEN_FILE");
+    if (!file && o->socket && o->socket[0] &&
+        snprintf(path, sizeof path, "%s.token", o->socket) < (int)sizeof path)
+        file = path;
+    if (!file) {
+        snprintf(why, wl,
+                 "TCP needs the daemon's token: give --token-file FILE, set "
+                 "RHEOD_TOKEN_FILE, or --socket PATH (its PATH.token)");
+        return RC_EUSAGE;
+    }
+    FILE *fp = fopen(file, "r");
+    char cmd[300] = "auth ";
+    if (!fp || !fgets(cmd + 5, (int)sizeof cmd - 5, fp)) {
+        snprintf(why, wl, "cannot read the token from %.150s: %s", file,
+                 fp ? "empty file" : strerror(errno));
+        if (fp) fclose(fp);
+        return RC_EUSAGE;
+    }
+    fclose(fp);
+    cmd[strcspn(cmd, "\r\n")] = '\0';
+    rc_reply r;
+    rc_reply_init(&r);
+    rc_wait w = {.timeout = o->timeout > 0 ? o->timeout : 10.0};
+    int rc = rc_command(c, cmd, &r, &w, why, wl);
+    memset(cmd, 0, sizeof cmd);
+    if (rc == 0 && !r.ok) {
+        snprintf(why, wl, "the daemon refused the token of %.150s: %.150s", file, r.line);
+        rc = RC_ECONNECT;
+    }
+    rc_reply_free(&r);
+    return rc;
+}
+
 int rc_open(const rc_opts *o, rc_conn **out)
 {
     char why[RC_WHY_LEN] = "";
@@ -84,6 +124,10 @@ int rc_open(const rc_opts *o, rc_conn **out)
         rc = rc_connect_tcp(out, o->tcp, o->timeout, why, sizeof why);
     else
         rc = rc_connect_unix(out, o->socket, why, sizeof why);
+    if (rc == 0 && o->tcp && (rc = authenticate(o, *out, why, sizeof why)) < 0) {
+        rc_close(*out);
+        *out = NULL;
+    }
     if (rc < 0) return rc_fail(rc, why);
     return 0;
 }
@@ -331,6 +375,9 @@ static int take_option(rc_opts *o, int argc, char **argv, int *i, int short_ok, 
     } else if (IS("--tcp", "--tcp")) {
         NEED_VAL();
         o->tcp = val;
+    } else if (IS("--token-file", "--token-file")) {
+        NEED_VAL();
+        o->token_file = val;
     } else if (IS("--timeout", "--timeout")) {
         NEED_VAL();
         if (proto_strict_double(val, &o->timeout) != 0 || o->timeout < 0)

@@ -16,15 +16,16 @@ enum { RC_EXIT_OK = 0, RC_EXIT_ERR = 1, RC_EXIT_CONN = 2, RC_EXIT_INTR = 130 };
 #define RC_MAX_THEN 32
 
 typedef struct rc_opts {
-    const char *socket; /* Unix socket path */
-    const char *tcp;    /* HOST:PORT, used instead of socket when set */
-    double timeout;     /* seconds per reply (and for follow: without a line); 0: none */
-    int keep_going;     /* script: go on after an err reply */
-    int quiet;          /* drop async lines instead of printing them to stderr */
-    int verbose;        /* script: echo each command to stderr */
-    int progress;       /* wait: -1 when stderr is a terminal, 0 never, 1 always */
-    int tsv;            /* one command: print the reply as a TSV header and rows */
-    const char *file;   /* script file, "-" for stdin; NULL: not given */
+    const char *socket;     /* Unix socket path */
+    const char *tcp;        /* HOST:PORT, used instead of socket when set */
+    const char *token_file; /* TCP: the daemon's token (default $RHEOD_TOKEN_FILE, SOCKET.token) */
+    double timeout;         /* seconds per reply (and for follow: without a line); 0: none */
+    int keep_going;         /* script: go on after an err reply */
+    int quiet;              /* drop async lines instead of printing them to stderr */
+    int verbose;            /* script: echo each command to stderr */
+    int progress;           /* wait: -1 when stderr is a terminal, 0 never, 1 always */
+    int tsv;                /* one command: print the reply as a TSV header and rows */
+    const char *file;       /* script file, "-" for stdin; NULL: not given */
     const char *gets[RC_MAX_GETS];
     int ngets;
     long count;                    /* follow: stop after this many records (0: no limit) */

@@ -80,6 +80,12 @@ R=$tmp/local/results.tsv
 check "local engine: results.tsv has 2 rows" test -f "$R" -a "$(rows "$R" 2> /dev/null)" = 2
 check "local engine: sigma and its error are finite" all_finite "$(col "$R" sigma; col "$R" sigma_err)"
 check "results.tsv has the columns of the figures" bash -c "head -n 1 '$R' | tr '\t' '\n' > '$tmp/cols'; for c in phi rate n sigma sigma_err p p_err eta eta_err mu_eff xi xi_err diss_drag eta_diss gamma_n bc bimodal cpu_s; do grep -qx \$c '$tmp/cols' || exit 1; done"
+check "results.tsv: the integral length xi_int and its error at every point (Figs. 5, 6)" \
+    bash -c "$(declare -f col all_finite); all_finite \"\$(col '$R' xi_int)\" && all_finite \"\$(col '$R' xi_int_err)\""
+check "results.tsv: the columns before the new ones keep their place (psteps_per_s, then x_zero_err)" \
+    bash -c "head -n 1 '$R' | tr '\t' '\n' | grep -n . | grep -q '^75:psteps_per_s\$' && head -n 1 '$R' | tr '\t' '\n' | sed -n 76p | grep -qx x_zero_err"
+check "results.tsv: the switching in each point's series, by rheod-series (switches a whole number)" \
+    bash -c "[ -x '$BIN/rheod-series' ] && [ \"\$(awk -F'\t' 'NR == 1 { for (i = 1; i <= NF; i++) if (\$i == \"switches\") k = i; next } \$k ~ /^[0-9]+\$/ { n++ } END { print n + 0 }' '$R')\" = 2 ]"
 check "each point has result.txt, done, hist, corr and series tables" \
     bash -c "for d in '$tmp/local'/points/*/; do for f in result.txt done hist-log.tsv corr.tsv series.tsv; do [ -s \$d/\$f ] || exit 1; done; done"
 check "a line per finished point, with a count" test "$(grep -c '^done phi.* \[[12]/2\]$' "$tmp/log")" = 2
@@ -140,6 +146,91 @@ check "resumed: the streamed stress series is the uninterrupted one" \
     cmp -s "$P/series.tsv" "$tmp/ref/points/phi0.79_rate1e-3_n100_seed1/series.tsv"
 check "resumed: no checkpoint left behind" bash -c "! ls '$P'/ck-*.h5 > /dev/null 2>&1"
 
+# ---- a ladder: one sample down three rates, each rung continued from the one before
+cat > "$tmp/ladder.txt" << 'EOF'
+defaults n=100 ckpt=0.02 observe=stress,energy,hist ladder=down
+phi=0.79 rate=2e-2 skip=0.02 measure=0.04
+phi=0.79 rates=1e-2,5e-3 skip=0.01 measure=0.04
+phi=0.80 rate=2e-2 skip=0.02 measure=0.04
+EOF
+runner "$tmp/ladder.txt" --dry-run
+check "ladder: the second and third rungs name the rung before them (from=)" \
+    bash -c "grep -q '^phi0.79_rate1e-2_n100_seed1.*from=phi0.79_rate2e-2_n100_seed1' '$tmp/log' &&
+        grep -q '^phi0.79_rate5e-3_n100_seed1.*from=phi0.79_rate1e-2_n100_seed1' '$tmp/log' &&
+        ! grep -q '^phi0.80.*from=' '$tmp/log'"
+runner "$tmp/ladder.txt" --engine local --out "$tmp/lad"
+L1=$tmp/lad/points/phi0.79_rate2e-2_n100_seed1
+L2=$tmp/lad/points/phi0.79_rate1e-2_n100_seed1
+L3=$tmp/lad/points/phi0.79_rate5e-3_n100_seed1
+check "ladder: runs (exit $st), 4 points in 2 jobs" bash -c "[ $st = 0 ] && grep -q '4 to run in 2 job(s)' '$tmp/log' &&
+    [ \$(grep -c run-chain.sh '$tmp/lad/jobs.txt') = 1 ]"
+# res_step RESULT CMD: step= of the reply to CMD in a result.txt
+res_step() { awk -v c="> $2" '$0 == c { getline; for (i = 2; i <= NF; i++) if ($i ~ /^step=/) print substr($i, 6); exit }' "$1"; }
+check "ladder: rung 2 starts where rung 1 ended (its final state loaded, the same step)" \
+    bash -c "grep -q '> load start.h5' '$L2/rheod.log' &&
+        grep -q 'continued from phi0.79_rate2e-2_n100_seed1: ok .* step=$(res_step "$L1/result.txt" status)\$' '$L2/job.log'"
+check "ladder: rung 2 runs at its own rate" \
+    test "$(awk '/^> get-stress/ { getline; for (i = 2; i <= NF; i++) if ($i ~ /^rate=/) print substr($i, 6); exit }' "$L2/result.txt")" = 0.01
+check "ladder: only the last rung of each sample keeps its final state" \
+    bash -c "[ ! -f '$L1/final.h5' ] && [ ! -f '$L2/final.h5' ] && [ -f '$L3/final.h5' ]"
+check "ladder: each result records the commit and the window" \
+    bash -c "grep -q '^# made by rheod .* (commit [0-9a-f]*.*), scripts of commit ' '$L2/result.txt' && grep -q '^# window strain=.* from=phi0.79_rate2e-2' '$L2/result.txt'"
+
+# an interrupted ladder goes on from the rung it was in, from that rung's checkpoint, and
+# ends with the numbers of the uninterrupted one
+timeout 120 "$CAMP/run-campaign.sh" --bin "$BIN" "$tmp/ladder.txt" --engine local --out "$tmp/ladcut" \
+    > "$tmp/ladcut.log" 2>&1 < /dev/null &
+bg=$!
+killed=0
+C2=$tmp/ladcut/points/phi0.79_rate1e-2_n100_seed1
+for _ in $(seq 2400); do
+    if grep -qs 'phase=measure done=0\.0[2-9]' "$C2/ckpt.state" && [ -s "$C2/rheod.pid" ]; then
+        kill -KILL "$(cat "$C2/rheod.pid")" 2> /dev/null && killed=1
+        break
+    fi
+    sleep 0.02
+done
+wait "$bg"
+bg=
+check "ladder interrupted: rung 2's rheod killed in its measurement" test "$killed" = 1
+runner "$tmp/ladder.txt" --engine local --out "$tmp/ladcut"
+check "ladder resumed: finishes (exit $st) from rung 2's checkpoint, rung 1 not rerun" \
+    bash -c "[ $st = 0 ] && grep -q 'resumed from ck-measure-' '$C2/job.log' &&
+        [ \$(grep -c 'new sample' '$tmp/ladcut/points/phi0.79_rate2e-2_n100_seed1/job.log') = 1 ]"
+check "ladder resumed: every rung's sigma, p and histogram as the uninterrupted ladder, bit for bit" \
+    test "$(for c in sigma sigma_err p samples bc; do col "$tmp/ladcut/results.tsv" $c; done)" = \
+    "$(for c in sigma sigma_err p samples bc; do col "$tmp/lad/results.tsv" $c; done)"
+
+# an error target ends the window early; one that cannot be met never does (this dilute
+# sample's sxy has a correlation time of ~0.16 strain: the error is trusted after ~8)
+cat > "$tmp/target.txt" << 'EOF'
+defaults n=100 phi=0.70 rate=1e-2 skip=0.05 measure=12 ckpt=6 observe=stress
+seed=1 target_err=0.2 measure_min=1
+seed=2 target_err=1e-9
+EOF
+runner "$tmp/target.txt" --engine local --out "$tmp/target"
+T1=$tmp/target/points/phi0.70_rate1e-2_n100_seed1
+T2=$tmp/target/points/phi0.70_rate1e-2_n100_seed2
+# win KEY RESULT: a key of the result's "# window" line
+win() { awk -v k="$1" '/^# window / { for (i = 3; i <= NF; i++) if (index($i, k "=") == 1) print substr($i, length(k) + 2) }' "$2"; }
+# stress_ok RESULT E: the result's get-stress has sxy_err <= E |sxy| with a trusted error
+# (reliable=1 or samples >= 50 sxy_tau)
+stress_ok() {
+    awk -v t="$2" '/^> get-stress/ { getline
+        for (i = 2; i <= NF; i++) { e = index($i, "="); v[substr($i, 1, e - 1)] = substr($i, e + 1) }
+        s = v["sxy"] < 0 ? -v["sxy"] : v["sxy"]
+        ok = (v["reliable"] + 0 == 1 || v["samples"] + 0 >= 50 * v["sxy_tau"]) && v["sxy_err"] + 0 <= t * s; exit }
+        END { exit !ok }' "$1"
+}
+check "error target: runs (exit $st)" test "$st" = 0
+early_ok() {
+    [ "$(win reached "$T1/result.txt")" = 1 ] && stress_ok "$T1/result.txt" 0.2 &&
+        awk -v w="$(win strain "$T1/result.txt")" 'BEGIN { exit !(w >= 1 - 1e-9 && w < 12 - 1e-9) }'
+}
+check "error target 0.2: reached past measure_min, before the maximum, with a trusted sxy_err <= 0.2 |sxy|" early_ok
+check "error target 1e-9: not reached, the window runs to its maximum" \
+    bash -c "[ '$(win reached "$T2/result.txt")' = 0 ] && awk -v w='$(win strain "$T2/result.txt")' 'BEGIN { exit !(w > 12 - 1e-9) }'"
+
 # ---- bad campaigns
 printf 'phi=0.79 rate=1e-2 n=100 skip=0.01\n' > "$tmp/bad.txt"
 runner "$tmp/bad.txt" --out "$tmp/bad"
@@ -148,6 +239,15 @@ printf 'phi=0.79 rate=1e-2 n=100 skip=0.01 measure=0.01 mu=-3\n' > "$tmp/bad.txt
 runner "$tmp/bad.txt" --out "$tmp/bad"
 check "a parameter rheod refuses is reported before anything runs" \
     bash -c "[ $st != 0 ] && grep -q 'refuses' '$tmp/log' && [ ! -d '$tmp/bad/points' ]"
+printf 'phi=0.79 rate=1e-2 n=100 skip=0.01 measure=0.01 ladder=Down\n' > "$tmp/bad.txt"
+runner "$tmp/bad.txt" --out "$tmp/bad"
+check "a ladder name that is not a name is refused" bash -c "[ $st != 0 ] && grep -q 'bad.txt:1: ladder=Down is not a name' '$tmp/log'"
+printf 'phi=0.79 rate=1e-2 n=100 skip=0.01 measure=0.01 from=x\n' > "$tmp/bad.txt"
+runner "$tmp/bad.txt" --out "$tmp/bad"
+check "from= given by hand is refused" bash -c "[ $st != 0 ] && grep -q 'bad.txt:1: from= is set by the runner' '$tmp/log'"
+printf 'phi=0.79 rate=1e-2 n=100 skip=0.01 measure=0.1 measure_min=0.05\n' > "$tmp/bad.txt"
+runner "$tmp/bad.txt" --out "$tmp/bad"
+check "measure_min= without target_err= is refused" bash -c "[ $st != 0 ] && grep -q 'bad.txt:1: measure_min= needs target_err=' '$tmp/log'"
 sed 's/measure=0.02/measure=0.03/' "$tmp/tiny.txt" > "$tmp/changed.txt"
 runner "$tmp/changed.txt" --engine local --out "$tmp/local"
 check "a campaign whose points changed is refused in the old directory" \
@@ -187,6 +287,15 @@ if command -v gnuplot > /dev/null 2>&1; then
 else
     echo "skip gnuplot is not installed: no comparison figure"
 fi
+timeout 60 "$CAMP/compare.sh" "$tmp/local" "$tmp/big" --n 100 --figdir "$tmp/figs" --name fsn > "$tmp/log" 2>&1
+st=$?
+check "compare.sh --n 100: no point of B has N = 100, so nothing matches (exit $st)" bash -c "[ $st != 0 ]"
+mkdir -p "$tmp/same"
+cp "$R" "$tmp/same/results.tsv"
+timeout 60 "$CAMP/compare.sh" "$tmp/local" "$tmp/same" --n 100 --figdir "$tmp/figs" --name same > "$tmp/log" 2>&1
+st=$?
+check "compare.sh --n 100 of a campaign with itself: both points, sigma_rel = 0" bash -c "$(declare -f rel_ok)
+    [ $st = 0 ] && grep -q '^2 points at the same phi and rate' '$tmp/log' && rel_ok '$tmp/same/compare-same.tsv' sigma_rel 0 2"
 mkdir -p "$tmp/uncollected"
 timeout 60 "$CAMP/compare.sh" "$tmp/local" "$tmp/uncollected" > "$tmp/log" 2>&1
 st=$?

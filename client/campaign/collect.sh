@@ -18,13 +18,27 @@
 #   gamma_n gamma_n_err           the paper's Gamma/(N gdot^2) = diss_drag/(N gdot^2)
 #   fric_share                    diss_fric / power: the share of the work that friction takes
 #   xi xi_err xi_fit a_short A B chi2_dof x_min C_min corr_samples           get-corr
-#   x_zero                        where C_v(x) first crosses zero (x > 0.5, linear
-#                                 interpolation between the bins around it; no error bar):
-#                                 a length that exists where the two-exponential fit fails
+#   x_zero                        where C_v(x) first crosses zero: get-corr's x_zero
+#                                 (rheod >= the stats fixes), else from corr.tsv (x > 0.5,
+#                                 linear interpolation between the bins around it)
 #   bc bimodal ashman_d mu1 sigma1 w1 mu2 sigma2 w2 hist_n hist_outside     get-hist log
 #                                 (the statistics of ln sigma)
 #   bc_lin bimodal_lin            get-hist (linear)
 #   params resumed sessions wall_s cpu_s steps psteps_per_s
+#   x_zero_err xi_int xi_int_err  get-corr: the error of x_zero, and the integral length
+#                                 xi_int = int_0^{x_zero} C_v dx with its error, which
+#                                 exists wherever C_v decays (docs/observables.md; a
+#                                 lower bound where C_v has no zero); Figs. 5 and 6 use it
+#   modes dip_sig                 get-hist log: maxima of the fitted mixture and the
+#                                 significance of the data's dip (the verdict needs both)
+#   sw_low sw_high sw_bimodal switches switch_rate dwell_solid dwell_solid_err dwell_fluid
+#   dwell_fluid_err frac_solid    the switching in the streamed series (series.tsv), by
+#                                 rheod-series switches --auto: thresholds at the two peaks
+#                                 of the series' own bimodal fit (nan and 0 switches when it
+#                                 is not bimodal), switches per unit strain, mean dwell
+#                                 strains with errors, the solid share of the time; nan
+#                                 without a series or without rheod-series (looked for
+#                                 beside $RHEOD, on PATH, in build/bin)
 # Errors: eta_diss_err and gamma_n_err are diss_drag_err scaled (the rate is exact);
 # the rest are rheod's.  Unfinished points are counted on stderr, not in the table.
 set -euo pipefail
@@ -33,8 +47,14 @@ case ${1:-} in -h | --help | '') sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{
 DIR=$1
 [ -d "$DIR/points" ] || die "$DIR is not a campaign directory (no points/)"
 
-COLS="id phi rate n seed skip measure L sigma sigma_err p p_err eta eta_err mu_eff mu_eff_err n1 n1_err samples window steady reliable drift drift_err power power_err diss_drag diss_drag_err diss_dashpot diss_dashpot_err diss_fric diss_fric_err z z_err frac_slide frac_slide_err dv2 dv2_err budget eta_diss eta_diss_err gamma_n gamma_n_err fric_share xi xi_err xi_fit a_short A B chi2_dof x_min C_min corr_samples x_zero bc bimodal ashman_d mu1 sigma1 w1 mu2 sigma2 w2 hist_n hist_outside bc_lin bimodal_lin params resumed sessions wall_s cpu_s steps psteps_per_s"
+COLS="id phi rate n seed skip measure L sigma sigma_err p p_err eta eta_err mu_eff mu_eff_err n1 n1_err samples window steady reliable drift drift_err power power_err diss_drag diss_drag_err diss_dashpot diss_dashpot_err diss_fric diss_fric_err z z_err frac_slide frac_slide_err dv2 dv2_err budget eta_diss eta_diss_err gamma_n gamma_n_err fric_share xi xi_err xi_fit a_short A B chi2_dof x_min C_min corr_samples x_zero bc bimodal ashman_d mu1 sigma1 w1 mu2 sigma2 w2 hist_n hist_outside bc_lin bimodal_lin params resumed sessions wall_s cpu_s steps psteps_per_s x_zero_err xi_int xi_int_err modes dip_sig sw_low sw_high sw_bimodal switches switch_rate dwell_solid dwell_solid_err dwell_fluid dwell_fluid_err frac_solid"
 
+# rheod-series beside the rheod in use ($RHEOD), else on PATH, else this tree's build
+SERIES_TOOL=
+for c in "${RHEOD:+$(dirname "$RHEOD")/rheod-series}" "$(command -v rheod-series 2> /dev/null || true)" \
+    "$CAMPAIGN_SRC_DIR/build/bin/rheod-series"; do
+    if [ -n "$c" ] && [ -x "$c" ]; then SERIES_TOOL=$c; break; fi
+done
 ndone=0
 nopen=0
 rows=$(mktemp)
@@ -69,6 +89,12 @@ for pd in "$DIR"/points/*/; do
                 { px = x; pc = c }
                 END { if (!found) print "corr.x_zero=nan" }' "$pd/corr.tsv"
         fi
+        # the switching in the streamed series, thresholds at the two peaks of its own
+        # bimodal fit (rheod-series switches --auto); nothing without a series or the tool
+        if [ -s "$pd/series.tsv" ] && [ -n "$SERIES_TOOL" ]; then
+            "$SERIES_TOOL" switches "$pd/series.tsv" --auto 2> /dev/null |
+                awk -F'\t' 'NR == 1 { for (i = 1; i <= NF; i++) h[i] = $i; next } NR == 2 { for (i = 1; i <= NF; i++) print "sw." h[i] "=" $i }'
+        fi
         grep -v '^#' "$pd/point.txt" | head -n 1 | tr ' ' '\n' | sed 's/^/point./'
         cat "$pd/timing.txt" 2> /dev/null | awk '
             { for (i = 2; i <= NF; i++) { e = index($i, "="); v[substr($i, 1, e - 1)] = substr($i, e + 1) }
@@ -79,7 +105,7 @@ for pd in "$DIR"/points/*/; do
             /^> / { cmd = $2; if (cmd == "get-hist") cmd = ($NF == "log") ? "hlog" : "hlin"
                     getline; for (i = 2; i <= NF; i++) print cmd "." $i }
         ' "$pd/result.txt"
-    } | awk -v cols="$COLS" '
+    } | awk -v cols="$COLS" -v rkeys="$CAMPAIGN_KEYS" '
         { e = index($0, "="); v[substr($0, 1, e - 1)] = substr($0, e + 1) }
         function g(k) { return (k in v) ? v[k] : "nan" }
         function num(x) { return x != "nan" && x != "" }
@@ -104,10 +130,17 @@ for pd in "$DIR"/points/*/; do
             for (i in C) { m = split(C[i], kk, ":"); r[(m == 2) ? kk[2] : kk[1]] = g("get-corr." kk[1]) }
             split("bc bimodal ashman_d mu1 sigma1 w1 mu2 sigma2 w2 n:hist_n outside:hist_outside", H, " ")
             for (i in H) { m = split(H[i], kk, ":"); r[(m == 2) ? kk[2] : kk[1]] = g("hlog." kk[1]) }
-            r["x_zero"] = g("corr.x_zero")
+            # the daemon reports the zero (and says zero=0 without one) since the stats
+            # fixes; older result files have only the table
+            r["x_zero"] = ("get-corr.zero" in v) ? g("get-corr.x_zero") : g("corr.x_zero")
+            r["x_zero_err"] = g("get-corr.x_zero_err")
+            r["xi_int"] = g("get-corr.xi_int"); r["xi_int_err"] = g("get-corr.xi_int_err")
+            r["modes"] = g("hlog.modes"); r["dip_sig"] = g("hlog.dip_sig")
             r["bc_lin"] = g("hlin.bc"); r["bimodal_lin"] = g("hlin.bimodal")
+            split("low:sw_low high:sw_high bimodal:sw_bimodal switches rate_strain:switch_rate dwell_strain_solid:dwell_solid dwell_strain_solid_err:dwell_solid_err dwell_strain_fluid:dwell_fluid dwell_strain_fluid_err:dwell_fluid_err frac_solid", W, " ")
+            for (i in W) { m = split(W[i], kk, ":"); r[(m == 2) ? kk[2] : kk[1]] = g("sw." kk[1]) }
             p = ""
-            split("phi rate n seed skip measure observe ckpt series_every stream_every corr_every corr_bins corr_width corr_xmin hist_bins threads", RK, " ")
+            split(rkeys, RK, " ")
             for (i in RK) runner["point." RK[i]] = 1
             for (k in v) if (k ~ /^point\./ && !(k in runner)) p = p (p == "" ? "" : ",") substr(k, 7) "=" v[k]
             r["params"] = (p == "") ? "-" : p

@@ -3,12 +3,14 @@
 # mu_eff = sigma/p point by point, and the flow curves of both in one figure (gnuplot).
 #
 # usage: compare.sh DIR_A DIR_B [--figdir FIGDIR] [--name NAME] [--phis PHI,PHI,...]
+#                   [--n N]
 #
 # Reads DIR_A/results.tsv and DIR_B/results.tsv (collect.sh DIR writes them) and joins
 # their points on (phi, rate): phi by value (0.80 = 0.8), the rate by the point's nominal
 # rate, the one in its id (phi0.80_rate1e-3_n1000_seed1; the rate column is the measured
 # mean rate), only at the area fractions of --phis when it is given.  Each campaign must
-# have one point per (phi, rate) there (one N, one seed).  For each matched point it gives
+# have one point per (phi, rate) there (one N, one seed; --n N keeps only the points with
+# n = N in both, for campaigns that hold several sizes, or that differ in dt instead).  For each matched point it gives
 #   phi rate N_A N_B, then for Q = sigma, p, mu_eff (rheod's sigma/p and its error):
 #   Q_A Q_A_err Q_B Q_B_err   the two values, each with one standard error
 #   Q_rel                     (Q_B - Q_A) / Q_A
@@ -31,16 +33,18 @@ B=
 FIGDIR=$CAMPAIGN_SRC_DIR/docs/reproduction
 NAME=finite-size
 PHIS=
-USAGE="usage: compare.sh DIR_A DIR_B [--figdir FIGDIR] [--name NAME] [--phis PHI,PHI,...]"
+NSEL=
+USAGE="usage: compare.sh DIR_A DIR_B [--figdir FIGDIR] [--name NAME] [--phis PHI,PHI,...] [--n N]"
 while [ $# -gt 0 ]; do
     case $1 in
     -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
-    --figdir | --name | --phis)
+    --figdir | --name | --phis | --n)
         [ $# -ge 2 ] && [[ $2 != --* ]] || die "$1 needs a value"
         case $1 in
         --figdir) FIGDIR=$2 ;;
         --name) NAME=$2 ;;
         --phis) PHIS=$2 ;;
+        --n) NSEL=$2 ;;
         esac
         shift 2
         ;;
@@ -55,6 +59,7 @@ done
 [[ $NAME =~ ^[A-Za-z0-9._-]+$ ]] || die "--name: letters, digits, '.', '_' and '-' only, not '$NAME'"
 [ -z "$FIGDIR" ] && die "--figdir: empty"
 NUM='[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?'
+[ -z "$NSEL" ] || [[ $NSEL =~ ^[1-9][0-9]*$ ]] || die "--n: a number of disks, not '$NSEL'"
 [ -z "$PHIS" ] || [[ $PHIS =~ ^$NUM(,$NUM)*$ ]] || die "--phis: area fractions separated by commas (0.79,0.80), not '$PHIS'"
 for d in "$A" "$B"; do
     [ -d "$d" ] || die "no directory $d"
@@ -74,7 +79,7 @@ trap 'rm -rf "$work"' EXIT
 # side phikey ratekey phi nominal_rate n rate sigma sigma_err p p_err mu_eff mu_eff_err id
 for side in A B; do
     if [ $side = A ]; then d=$A; else d=$B; fi
-    awk -F'\t' -v OFS='\t' -v side=$side -v phis="$PHIS" '
+    awk -F'\t' -v OFS='\t' -v side=$side -v phis="$PHIS" -v nsel="$NSEL" '
     function isnum(v) { return v ~ /^[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$/ }
     function key(v) { return sprintf("%.6g", v + 0) }
     BEGIN { np = split(phis, P, ","); for (i = 1; i <= np; i++) want[key(P[i])] = 1 }
@@ -91,6 +96,7 @@ for side in A B; do
         id = $h["id"]; phi = $h["phi"]; rate = $h["rate"]
         if (!isnum(phi)) next
         if (np && !(key(phi) in want)) next
+        if (nsel != "" && $h["n"] + 0 != nsel + 0) next
         # the nominal rate of the id; the measured one (3 digits) if the id has none
         nom = ""
         if (match(id, /_rate[^_]+_/)) nom = substr(id, RSTART + 5, RLENGTH - 6)

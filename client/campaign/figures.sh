@@ -17,11 +17,12 @@
 #   fig4-corr          C_v(x) at one phi (--corr-phi; default the phi with the most
 #                      correlation curves) for each rate; beside it the same, log scale
 #   fig5-xi            xi(gdot) per phi (points whose fit converged); beside it the
-#                      first zero x_0 of C_v (collect.sh) and the position of its minimum
-#                      (Olsson-Teitel's length)
-#   fig6-dissipation   Gamma/(N gdot^2) against xi^2, the same against x_0^2, and eta from
-#                      the stress (lines) with eta_v = Gamma/(L^2 gdot^2) from the drag
-#                      dissipation (symbols) against gdot
+#                      integral length xi_int = int_0^{x_0} C_v dx with error bars (a
+#                      length at every point; x_0, the first zero, dashed) and the
+#                      position of the minimum (Olsson-Teitel's length)
+#   fig6-dissipation   Gamma/(N gdot^2) against xi^2, the same against xi_int^2, and eta
+#                      from the stress (lines) with eta_v = Gamma/(L^2 gdot^2) from the
+#                      drag dissipation (symbols) against gdot
 # The data and gnuplot scripts of each figure stay in DIR/figdata/ (gnuplot
 # DIR/figdata/figK.gp remakes one).  Errors are one standard error (rheod's block
 # averages; see collect.sh for the derived ones).
@@ -317,17 +318,19 @@ for g in "${GROUPS_[@]}"; do
     n=${g##*:}
     f=$FD/xi-phi$phi-n$n.tsv
     {
-        printf 'rate\txi\txi_err\tx_min\tx_zero\n'
-        select_rows rate,xi,xi_err,x_min,xi_fit,x_zero "phi == $phi && n == $n" |
-            awk -F'\t' -v OFS='\t' '{ if ($5 != 1) $2 = $3 = "nan"; print $1, $2, $3, $4, $6 }'
+        printf 'rate\txi\txi_err\tx_min\tx_zero\txi_int\txi_int_err\n'
+        select_rows rate,xi,xi_err,x_min,xi_fit,x_zero,xi_int,xi_int_err "phi == $phi && n == $n" |
+            awk -F'\t' -v OFS='\t' '{ if ($5 != 1) $2 = $3 = "nan"; print $1, $2, $3, $4, $6, $7, $8 }'
     } > "$f"
     XFILES+=("$f")
 done
-xplot() { # xplot USING
-    local i s=""
+xplot() { # xplot USING STYLE [notitle]
+    local i s="" t
     for i in "${!XFILES[@]}"; do
+        t="title '${TITLES[$i]}'"
+        [ -z "${3:-}" ] || t=notitle
         s+="${s:+, \\
-    }'${XFILES[$i]}' skip 1 using $1 with $2 lt $((i + 1)) title '${TITLES[$i]}'"
+    }'${XFILES[$i]}' skip 1 using $1 with $2 lt $((i + 1)) $t"
     done
     printf '%s\n' "$s"
 }
@@ -345,10 +348,11 @@ set yrange [0:*]
 set title "{/Symbol x} (the paper's length), where the fit converged" font ',11'
 $(if finite xi "${XFILES[@]}"; then echo "plot $(xplot 1:2:3 'yerrorlines pt 7 ps 0.9')"
   else empty_panel "no fit of {/Symbol x} converged" "$XR"; fi)
-set title 'first zero of C_v(x)' font ',11'
-set ylabel 'x_0: C_v(x_0) = 0'
-$(if finite x_zero "${XFILES[@]}"; then echo "plot $(xplot 1:5 'linespoints pt 7 ps 0.9')"
-  else empty_panel "C_v(x) does not cross zero" "$XR"; fi)
+set title 'integral length {/Symbol x}_{int}: C_v integrated up to its first zero x_0 (dashed)' font ',11'
+set ylabel '{/Symbol x}_{int}, x_0'
+$(if finite xi_int "${XFILES[@]}"; then echo "plot $(xplot 1:6:7 'yerrorlines pt 7 ps 0.9'), $(xplot 1:5 'lines dt 2' notitle)"
+  elif finite x_zero "${XFILES[@]}"; then echo "plot $(xplot 1:5 'linespoints pt 7 ps 0.9')"
+  else empty_panel "no integral length (C_v never sampled)" "$XR"; fi)
 set title 'minimum of C_v(x) (Olsson-Teitel); dashed: the smallest L/2' font ',11'
 set ylabel 'x_{min}: position of the minimum of C_v(x)'
 unset key
@@ -365,11 +369,12 @@ for g in "${GROUPS_[@]}"; do
     n=${g##*:}
     f=$FD/diss-phi$phi-n$n.tsv
     {
-        printf 'rate\txi2\txi2_err\tgamma_n\tgamma_n_err\teta\teta_err\teta_diss\teta_diss_err\tx02\n'
-        select_rows rate,xi,xi_err,xi_fit,gamma_n,gamma_n_err,eta,eta_err,eta_diss,eta_diss_err,x_zero "phi == $phi && n == $n" |
+        printf 'rate\txi2\txi2_err\tgamma_n\tgamma_n_err\teta\teta_err\teta_diss\teta_diss_err\tx02\txi_int2\txi_int2_err\n'
+        select_rows rate,xi,xi_err,xi_fit,gamma_n,gamma_n_err,eta,eta_err,eta_diss,eta_diss_err,x_zero,xi_int,xi_int_err "phi == $phi && n == $n" |
             awk -F'\t' -v OFS='\t' '{ if ($4 == 1) { x2 = $2 * $2; x2e = 2 * $2 * $3 } else x2 = x2e = "nan"
                 x0 = ($11 == "nan") ? "nan" : $11 * $11
-                print $1, x2, x2e, $5, $6, $7, $8, $9, $10, x0 }'
+                if ($12 == "nan" || $12 == "") i2 = i2e = "nan"; else { i2 = $12 * $12; i2e = ($13 == "nan") ? "nan" : 2 * $12 * $13 }
+                print $1, x2, x2e, $5, $6, $7, $8, $9, $10, x0, i2, i2e }'
     } > "$f"
     DFILES+=("$f")
 done
@@ -397,11 +402,13 @@ set title "the paper's main panel" font ',11'
 $(if finite xi2 "${DFILES[@]}" && finite gamma_n "${DFILES[@]}"; then
     echo "plot $(dplot 2:4:3:5 'xyerrorbars pt 7 ps 1'), x with lines dt 2 lc rgb '#444444' title 'prefactor 1'"
   else empty_panel "no fit of {/Symbol x} converged" "[0.1:100]" "[0.1:100]"; fi)
-set xlabel 'x_0^2 (first zero of C_v)'
-set title 'the same against the first zero of C_v' font ',11'
-$(if finite x02 "${DFILES[@]}" && finite gamma_n "${DFILES[@]}"; then
-    echo "plot $(dplot 10:4:5 'yerrorbars pt 7 ps 1'), x with lines dt 2 lc rgb '#444444' title 'prefactor 1'"
-  else empty_panel "C_v(x) does not cross zero" "[0.1:100]" "[0.1:100]"; fi)
+set xlabel '{/Symbol x}_{int}^2 (integral of C_v up to its first zero)'
+set title 'the same against the integral length, at every point' font ',11'
+$(if finite xi_int2 "${DFILES[@]}" && finite gamma_n "${DFILES[@]}"; then
+    echo "plot $(dplot 11:4:12:5 'xyerrorbars pt 7 ps 1'), x with lines dt 2 lc rgb '#444444' title 'prefactor 1'"
+  elif finite x02 "${DFILES[@]}" && finite gamma_n "${DFILES[@]}"; then
+    echo "plot $(dplot 10:4:5 'yerrorbars pt 7 ps 1'), x with lines dt 2 lc rgb '#444444' title 'prefactor 1 (x_0^2: no xi_int in these results)'"
+  else empty_panel "no length of C_v" "[0.1:100]" "[0.1:100]"; fi)
 set xlabel 'shear rate {/Symbol g}dot'
 set ylabel 'viscosity'
 set title "the paper's inset: lines {/Symbol h} = {/Symbol s}/{/Symbol g}dot, symbols {/Symbol h}_v = {/Symbol G}/(L^2{/Symbol g}dot^2)" font ',11'

@@ -9,6 +9,7 @@
 #                             FILE:LINE: on a malformed line
 #   spec_get KEY SPEC         the value of KEY in a spec line ("a=1 b=2"), or nothing
 #   point_cost SPEC           the estimated particle-steps of a point (for ordering jobs)
+#   source_commit             the commit of this source tree, for a result's record
 #
 # The campaign format is described in docs/reproduction.md.
 
@@ -45,7 +46,7 @@ find_bins() {
 
 # The runner's own keys (everything else on a point line is a model parameter for
 # set-param).  Order = the canonical order of a spec line.
-CAMPAIGN_KEYS="phi rate n seed skip measure observe ckpt series_every stream_every corr_every corr_bins corr_width corr_xmin hist_bins threads"
+CAMPAIGN_KEYS="phi rate n seed skip measure observe ckpt series_every stream_every corr_every corr_bins corr_width corr_xmin hist_bins threads series_entries ladder target_err measure_min from"
 
 expand_campaign() {
     awk -v keys="$CAMPAIGN_KEYS" -v file="$1" '
@@ -97,8 +98,17 @@ expand_campaign() {
         no = split(L["observe"], O, ",")
         for (i = 1; i <= no; i++) if (!(O[i] in obs_ok))
             fail("observe: unknown \"" O[i] "\" (stress, energy, hist, corr, series)")
-        for (k in L) if ((k in known) && k !~ /^(phis|rates|observe|phi|rate|n|seed|skip|measure|ckpt)$/ && !isnum(L[k]))
+        if ("from" in L) fail("from= is set by the runner (for a ladder): give ladder=NAME")
+        if (("ladder" in L) && L["ladder"] !~ /^[a-z][a-z0-9_-]*$/)
+            fail("ladder=" L["ladder"] " is not a name (a-z, 0-9, _ and -)")
+        for (k in L) if ((k in known) && k !~ /^(phis|rates|observe|phi|rate|n|seed|skip|measure|ckpt|ladder)$/ && !isnum(L[k]))
             fail(k "=" L[k] " is not a number")
+        if (("target_err" in L) && (L["target_err"] + 0 <= 0 || L["target_err"] + 0 >= 1))
+            fail("target_err=" L["target_err"] " is not a relative error in (0, 1)")
+        if (("measure_min" in L) && !("target_err" in L))
+            fail("measure_min= needs target_err= (the window stops early only at an error target)")
+        if (("measure_min" in L) && (L["measure_min"] + 0 <= 0 || L["measure_min"] + 0 > L["measure"] + 0))
+            fail("measure_min=" L["measure_min"] " is not a strain in (0, measure]")
         if (("ckpt" in L) && L["ckpt"] != "auto" && (!isnum(L["ckpt"]) || L["ckpt"] + 0 <= 0))
             fail("ckpt=" L["ckpt"] " is not a strain > 0 (or auto)")
         np = split(("phis" in L) ? L["phis"] : L["phi"], PH, ",")
@@ -116,6 +126,15 @@ expand_campaign() {
             if (!isnum(rate) || rate + 0 <= 0) fail("rate=" rate " is not a shear rate > 0")
             id = "phi" phi "_rate" rate "_n" L["n"] "_seed" L["seed"]
             spec = "phi=" phi " rate=" rate
+            # a ladder: the points of one sample (phi, n, seed, model parameters, ladder
+            # name) in the order of the file, each continued from the one before
+            chain = ""
+            delete L["from"]
+            if ("ladder" in L) {
+                chain = L["ladder"] SUBSEP phi SUBSEP L["n"] SUBSEP L["seed"]
+                for (i = 1; i <= m; i++) chain = chain SUBSEP PK[i] "=" L[PK[i]]
+                if (chain in last) L["from"] = last[chain]
+            }
             for (i = 3; i <= nk; i++) if (K[i] in L) spec = spec " " K[i] "=" L[K[i]]
             for (i = 1; i <= m; i++) {
                 spec = spec " " PK[i] "=" L[PK[i]]
@@ -125,12 +144,23 @@ expand_campaign() {
             gsub(/[^A-Za-z0-9._-]/, "-", id)
             if (id in seen) fail("point " id " is also on line " seen[id])
             seen[id] = NR
+            if (chain != "") last[chain] = id
             print id "\t" spec
         }
         for (i = 1; i <= m; i++) delete PK[i]
     }
     END { if (bad) exit 1 }
     ' "$1"
+}
+
+# source_commit: the commit of this source tree, with -dirty when its code (anything but
+# docs/ and campaigns/, where campaigns keep their state) differs from it; for the record of
+# what made a result; "unknown" outside a git checkout
+source_commit() {
+    local c
+    c=$(git -C "$CAMPAIGN_SRC_DIR" rev-parse --short=12 HEAD 2> /dev/null) || { echo unknown; return; }
+    git -C "$CAMPAIGN_SRC_DIR" diff --quiet HEAD -- . ':!docs' ':!campaigns' 2> /dev/null || c=$c-dirty
+    echo "$c"
 }
 
 spec_get() {

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # run-campaign.sh: run every state point of a campaign file, each as an independent job.
 #
-# usage: run-campaign.sh CAMPAIGN [--jobs J] [--out DIR] [--engine parallel|local]
-#                        [--bin BUILD/bin] [--dry-run]
+# usage: run-campaign.sh CAMPAIGN [--jobs J] [--out DIR] [--engine parallel|local|slurm]
+#                        [--sbatch-args "OPTIONS"] [--detach] [--bin BUILD/bin] [--dry-run]
 #
 # CAMPAIGN is a campaign file (campaigns/*.txt; the format is in docs/reproduction.md).
 # Its points are expanded (rates=a,b,c and phis=a,b,c give one point per value), their
@@ -13,6 +13,11 @@
 # (rate dt)), and the engine runs them:
 #   --engine parallel   GNU parallel, J jobs at a time (default; J defaults to the cores)
 #   --engine local      one after the other
+#   --engine slurm      one Slurm job array, a task per line, J at a time (default: as
+#                       Slurm schedules); --sbatch-args "--partition=... --account=..."
+#                       (or $RHEOD_SBATCH_ARGS) passes site options to sbatch; it waits for
+#                       the array unless --detach, which prints the array id and returns
+#                       (engine-slurm.sh --help, docs/reproduction.md "Running on a cluster")
 # Each job starts its own rheod (on a socket of its own, data directory DIR/points/ID)
 # and checkpoints as it goes (run-point.sh --help).  Running the same command again skips
 # the finished points and continues the interrupted ones from their last checkpoint.
@@ -37,17 +42,20 @@ OUT=
 ENGINE=parallel
 BIN=
 DRY=0
+DETACH=0
 while [ $# -gt 0 ]; do
     case $1 in
     -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     --dry-run) DRY=1; shift; continue ;;
-    --jobs | --out | --engine | --bin)
+    --detach) DETACH=1; shift; continue ;;
+    --jobs | --out | --engine | --bin | --sbatch-args)
         [ $# -ge 2 ] || die "$1 needs a value"
         case $1 in
         --jobs) JOBS=$2 ;;
         --out) OUT=$2 ;;
         --engine) ENGINE=$2 ;;
         --bin) BIN=$2 ;;
+        --sbatch-args) export RHEOD_SBATCH_ARGS=$2 ;;
         esac
         shift 2
         ;;
@@ -59,9 +67,11 @@ while [ $# -gt 0 ]; do
         ;;
     esac
 done
-[ -n "$CAMPAIGN" ] || die "usage: run-campaign.sh CAMPAIGN [--jobs J] [--out DIR] [--engine parallel|local]"
+[ -n "$CAMPAIGN" ] || die "usage: run-campaign.sh CAMPAIGN [--jobs J] [--out DIR] [--engine parallel|local|slurm]"
 [ -f "$CAMPAIGN" ] || die "no campaign file $CAMPAIGN"
-case $ENGINE in parallel | local) ;; *) die "--engine: parallel or local, not $ENGINE" ;; esac
+case $ENGINE in parallel | local | slurm) ;; *) die "--engine: parallel, local or slurm, not $ENGINE" ;; esac
+[ $DETACH = 0 ] || [ "$ENGINE" = slurm ] || die "--detach: only with --engine slurm"
+[ $DETACH = 0 ] || export RHEOD_SLURM_DETACH=1
 [ -z "$JOBS" ] || [[ $JOBS =~ ^[1-9][0-9]*$ ]] || die "--jobs: a positive number, not $JOBS"
 NAME=$(basename "$CAMPAIGN" .txt)
 OUT=${OUT:-$CAMPAIGN_SRC_DIR/out/campaign-$NAME}
@@ -127,7 +137,7 @@ done < "$POINTS_TMP"
 stop_probe
 
 # ---- the point directories
-mkdir -p "$OUT/points"
+mkdir -p "$OUT/points" 2> /dev/null && [ -w "$OUT" ] && [ -w "$OUT/points" ] || die "cannot write the campaign directory $OUT"
 OUT=$(cd "$OUT" && pwd)
 exec 9> "$OUT/.lock"
 if command -v flock > /dev/null 2>&1; then
@@ -153,33 +163,65 @@ if [ ${#changed[@]} -gt 0 ]; then
     die "${#changed[@]} point(s) changed since they were run here: use another --out, or remove those directories"
 fi
 
-# ---- the jobs: the points not done, most expensive first
+# ---- the jobs: the points not done, most expensive first; the rungs of a ladder (points
+# with from=) are one job from its first rung not done to its end, run-chain.sh
 JOBFILE=$OUT/jobs.txt
 : > "$JOBFILE"
 rm -f "$JOBFILE.tmp"
 left=0
+ndone=0
+declare -A head cost rungs
+heads=()
 while IFS=$'\t' read -r id spec; do
-    [ ! -f "$OUT/points/$id/done" ] || continue
+    from=$(spec_get from "$spec")
+    if [ -n "$from" ]; then
+        h=${head[$from]}
+        rungs[$h]+=" $id"
+    else
+        h=$id
+        heads+=("$id")
+        rungs[$h]=$id
+        cost[$h]=0
+    fi
+    head[$id]=$h
+    [ ! -f "$OUT/points/$id/done" ] || { ndone=$((ndone + 1)); continue; }
     c=$(point_cost "$spec")
+    cost[$h]=$(awk -v a="${cost[$h]}" -v b="$c" 'BEGIN { printf "%.6g", a + b }')
     left=$(awk -v a="$left" -v b="$c" 'BEGIN { printf "%.6g", a + b }')
-    printf '%s\t%s\n' "$c" "$(printf '%q ' bash "$HERE/run-point.sh" --rheod "$RHEOD" --rheoctl "$RHEOCTL" \
-        --total "$M" "$OUT/points/$id")" >> "$JOBFILE.tmp"
 done < "$POINTS_TMP"
+for h in "${heads[@]}"; do
+    dirs=()
+    for id in ${rungs[$h]}; do
+        # the chain starts at its first rung not done
+        [ ${#dirs[@]} -gt 0 ] || [ ! -f "$OUT/points/$id/done" ] || continue
+        dirs+=("$OUT/points/$id")
+    done
+    [ ${#dirs[@]} -gt 0 ] || continue
+    if [ "${rungs[$h]}" = "$h" ]; then
+        job=$(printf '%q ' bash "$HERE/run-point.sh" --rheod "$RHEOD" --rheoctl "$RHEOCTL" --total "$M" "${dirs[@]}")
+    else
+        job=$(printf '%q ' bash "$HERE/run-chain.sh" --rheod "$RHEOD" --rheoctl "$RHEOCTL" --total "$M" "${dirs[@]}")
+    fi
+    printf '%s\t%s\n' "${cost[$h]}" "$job" >> "$JOBFILE.tmp"
+done
 if [ -f "$JOBFILE.tmp" ]; then
     sort -t $'\t' -k1,1 -g -r "$JOBFILE.tmp" | cut -f 2- > "$JOBFILE"
     rm -f "$JOBFILE.tmp"
 fi
-torun=$(grep -c . "$JOBFILE" || true)
-ndone=$((M - torun))
-say "$NAME: $M points, $ndone done, $torun to run ($(awk -v t="$left" -v j="${JOBS:-$(nproc)}" -v e="$ENGINE" \
-    'BEGIN { if (e == "local") j = 1; printf "%.3g particle-steps, about %.2g core-hours at 4.5e7/s, %d at a time", t, t / 4.5e7 / 3600, j }')) -> $OUT"
+njobs=$(grep -c . "$JOBFILE" || true)
+torun=$((M - ndone))
+say "$NAME: $M points, $ndone done, $torun to run in $njobs job(s) ($(awk -v t="$left" -v j="${JOBS:-$(nproc)}" -v e="$ENGINE" -v g="$JOBS" \
+    'BEGIN { if (e == "local") j = 1; if (e == "slurm" && g == "") j = "as many as Slurm schedules"; printf "%.3g particle-steps, about %.2g core-hours at 4.5e7/s, %s at a time", t, t / 4.5e7 / 3600, j }')) -> $OUT"
 
 # ---- run them
 START_ISO=$(date '+%FT%T')
 T0=$(date +%s.%N)
 rc=0
-if [ "$torun" -gt 0 ]; then
+if [ "$njobs" -gt 0 ]; then
     "$HERE/engine-$ENGINE.sh" "$JOBFILE" ${JOBS:+--jobs "$JOBS"} --joblog "$OUT/joblog.txt" 9>&- || rc=$?
+    # the Slurm engine says 255 when it submitted nothing (the reason is above)
+    [ "$ENGINE" != slurm ] || [ "$rc" != 255 ] || die "nothing was submitted to Slurm"
+    [ $DETACH = 0 ] || exit 0
 fi
 WALL=$(awk -v a="$T0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
 # CPU seconds of the rheods of the sessions that started in this invocation
@@ -190,6 +232,7 @@ CPU=$(cat "$OUT"/points/*/timing.txt 2> /dev/null | awk -v s="$START_ISO" '
 ndone=$(find "$OUT/points" -mindepth 2 -maxdepth 2 -name 'done' | wc -l)
 J=${JOBS:-$(nproc)}
 [ "$ENGINE" != local ] || J=1
+[ "$ENGINE" != slurm ] || J=${JOBS:-all}
 line="$(date '+%FT%T') $NAME engine=$ENGINE jobs=$J ran=$torun wall_s=$WALL cpu_s=$CPU done=$ndone/$M"
 echo "$line" >> "$OUT/run.log"
 say "$line"

@@ -18,7 +18,16 @@
 #   POINTDIR/done
 # C is ckpt= of the point (a strain), or by default (ckpt=auto) the strain of about
 # 2.4e9 particle-steps (two minutes of one core), whichever of skip and measure it divides.
-# K = ceil(measure steps / series capacity) so that get-hist sees the whole window; the
+# A rung of a ladder (from=PREV, set by run-campaign.sh for ladder=NAME) starts instead from
+# PREV's final.h5 (copied here as start.h5, loaded, the rate set; PREV must be done) and
+# its skip is the settling strain at the new rate.  With target_err=E the window ends early,
+# at the first check (every tenth of measure, or checkpoint interval if shorter) after
+# measure_min of strain where get-stress has sxy_err <= E |sxy| with an error it trusts
+# (reliable=1, or samples >= 50 sxy_tau); measure is
+# then the most it runs.  Every point ends with POINTDIR/final.h5, the state after its
+# window (a rung removes its predecessor's once it has its own).
+# K = ceil(measure steps / min(series capacity, series_entries=)) so that get-hist sees the
+# whole window; the
 # correlation is sampled corr_every= steps apart (default: 1000 samples over the window,
 # at least 20 steps apart).  The stream of `series` takes a record every stream_every=
 # steps (default: 2000 records over the window).
@@ -79,6 +88,9 @@ MEASURE=$(get_spec measure)
 OBSERVE=,$(get_spec observe),
 CKPT=$(get_spec ckpt)
 THREADS=$(get_spec threads)
+FROM=$(get_spec from)
+TARGET=$(get_spec target_err)
+MMIN=$(get_spec measure_min)
 PARAMS=()
 for w in $SPEC; do
     k=${w%%=*}
@@ -187,7 +199,21 @@ if [ -f "$STATE" ]; then
         rm -f "$STATE" "$PD"/ck-*.h5
     fi
 fi
-if [ $resumed = 0 ]; then
+if [ $resumed = 0 ] && [ -n "$FROM" ]; then
+    # a rung of a ladder: the state the previous rung ended in, at this rate (the
+    # parameters are the previous rung's: the ladder's points share them)
+    rm -rf "$PD/series" "$PD"/ck-*.h5 "$PD/series.tsv" "$PD/window.txt"
+    prev=$PD/../$FROM
+    [ -f "$prev/done" ] || fail "the previous rung $FROM is not done"
+    [ -f "$prev/final.h5" ] || fail "the previous rung $FROM left no final.h5 to continue from"
+    cp "$prev/final.h5" "$PD/start.h5.tmp"
+    mv -f "$PD/start.h5.tmp" "$PD/start.h5"
+    ctl load start.h5
+    log "continued from $FROM: $R"
+    rm -f "$PD/start.h5"
+    ctl corr-stop
+    ctl set-rate "$RATE"
+elif [ $resumed = 0 ]; then
     rm -rf "$PD/series" "$PD"/ck-*.h5 "$PD/series.tsv" "$PD/window.txt"
     log "new sample: $SPEC"
     ctl set-n "$N"
@@ -242,6 +268,10 @@ if [ "$PHASE" = skip ]; then
     ctl set-series every=1
     cap=$(kv capacity "$R")
     SE=$(get_spec series_every)
+    # the series covers the window in at most series_entries entries (default: as many as
+    # the daemon keeps), each the mean of SE steps
+    SN=$(get_spec series_entries)
+    [ -z "$SN" ] || cap=$(min "$cap" "$SN")
     [ -n "$SE" ] || SE=$(awk -v s="$MSTEPS" -v c="$cap" 'BEGIN { k = int(s / c); if (k * c < s) k++; print (k < 1) ? 1 : k }')
     ctl set-series every="$SE"
     if observes corr; then
@@ -260,8 +290,25 @@ fi
 WINDOW=$(cat "$PD/window.txt" 2> /dev/null || echo "series_every=? corr_every=?")
 SEV=$(get_spec stream_every)
 [ -n "$SEV" ] || SEV=$(awk -v s="$MSTEPS" 'BEGIN { k = int(s / 2000); print (k < 1) ? 1 : k }')
+# with an error target the window is run in tenths (or checkpoint intervals, if shorter)
+# and ends at the first one after measure_min whose relative error of sxy is at or below
+# the target; without one, it runs to measure
+CHK=$CKPT
+[ -z "$TARGET" ] || CHK=$(min "$CKPT" "$(calc "$MEASURE / 10")")
+[ -n "$MMIN" ] || MMIN=$MEASURE
+REACHED=0
+target_reached() { # after a chunk: is the window long enough and its error small enough?
+    [ -n "$TARGET" ] && ! lt "$DONE" "$MMIN" || return 1
+    ctl get-stress
+    # the error is trusted when the blocking test converged (reliable=1) or the window
+    # spans at least 50 correlation times of sxy (the error's own error is then ~15%)
+    awk -v s="$(kv sxy "$R")" -v e="$(kv sxy_err "$R")" -v t="$TARGET" -v ok="$(kv reliable "$R")" \
+        -v n="$(kv samples "$R")" -v tau="$(kv sxy_tau "$R")" \
+        'BEGIN { trusted = ok == 1 || (n != "" && tau != "" && n + 0 >= 50 * tau)
+                 exit !(trusted && s != "" && e != "" && s != 0 && e >= 0 && e <= t * (s < 0 ? -s : s)) }'
+}
 while lt "$DONE" "$MEASURE"; do
-    d=$(min "$CKPT" "$(calc "$MEASURE - $DONE")")
+    d=$(min "$CHK" "$(calc "$MEASURE - $DONE")")
     if observes series; then
         mkdir -p "$PD/series"
         sf=$PD/series/$(printf '%04d' "$CHUNK").tsv
@@ -277,8 +324,15 @@ while lt "$DONE" "$MEASURE"; do
     DONE=$(calc "$DONE + $d")
     CHUNK=$((CHUNK + 1))
     log "measure: strain $DONE of $MEASURE"
+    if target_reached; then
+        REACHED=1
+        log "measure: the error target $TARGET reached at strain $DONE: $R"
+        break
+    fi
     if lt "$DONE" "$MEASURE"; then checkpoint measure "$DONE" "$CHUNK"; fi
 done
+# a resumed job that had stopped at its target between its last checkpoint and its end
+# is measured on from that checkpoint, and stops at the same place (the same chunks)
 
 # ---- the replies
 HB=$(get_spec hist_bins)
@@ -287,7 +341,9 @@ XMIN=$(get_spec corr_xmin)
     echo "# rheod campaign point $ID"
     echo "# point $SPEC"
     echo "# resumed=$resumed ckpt_strain=$CKPT dt=$DT $WINDOW stream_every=$SEV"
-    for cmd in status get-stress get-energy; do
+    echo "# window strain=$DONE max=$MEASURE target_err=${TARGET:-none} reached=$REACHED from=${FROM:-none}"
+    echo "# made by $("$RHEOD" --version 2>&1 | head -n 1), scripts of commit $(source_commit)"
+    for cmd in status get-param get-stress get-energy; do
         ctl "$cmd"
         printf '> %s\n%s\n' "$cmd" "$R"
     done
@@ -307,12 +363,17 @@ if observes series && [ -d "$PD/series" ]; then
     # one table: the header once, the chunks in order
     awk 'FNR == 1 && NR > 1 { next } { print }' "$PD"/series/[0-9]*.tsv > "$PD/series.tsv"
 fi
+# the state the window ended in, for the next rung of a ladder (or a look later); the
+# previous rung's is no longer needed once this one has its own
+ctl save final.h5
 ctl status
 STEP1=$(kv step "$R")
 CPU=$(cpu_of "$DPID")
 rm -f "$PD"/ck-*.h5 "$STATE"
 date '+%FT%T' > "$PD/done"
 log "done"
+# only once this rung is done: until then a rerun may still need to start it from there
+[ -z "$FROM" ] || rm -f "$PD/../$FROM/final.h5"
 
 sigma=$(awk '/^> get-stress/ { getline; for (i = 2; i <= NF; i++) { e = index($i, "=")
     v[substr($i, 1, e - 1)] = substr($i, e + 1) }; printf "%.4g +- %.2g", v["sxy"], v["sxy_err"]; exit }' \

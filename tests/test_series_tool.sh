@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# rheod-series switches: the switching analysis of a stress series after the fact.
+#   - a telegraph series whose switches are known exactly: their count, the dwell strains
+#     and the fractions; --auto puts the thresholds at the two levels and counts the same;
+#   - a live daemon: its stress streamed at every step with the detector armed; the tool
+#     fed the streamed table with the same thresholds gives the daemon's own get-switches;
+#   - bad input: a missing column, a malformed row, thresholds out of order.
+#
+# usage: test_series_tool.sh BINDIR
+source "$(dirname "$0")/daemon_lib.sh"
+dl_init test_series_tool "$1"
+TOOL=$DL_BIN/rheod-series
+T=$DL_TMP
+
+# col NAME FILE: the value of column NAME in the first data row of a table
+col() { awk -F'\t' -v c="$1" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == c) k = i; next } k { print $k; exit }' "$2"; }
+near() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= t) }'; }
+
+# ---- a telegraph: 1e-4 for 100 rows, 1e-3 for 50, ... (8 cycles), a little noise; the
+# strain grows by 0.001 a row, so a fluid dwell is 0.1 of strain, a solid one 0.05
+awk 'BEGIN { srand(3); print "step\ttime\tstrain\tgdot\tsxy"
+    for (c = 0; c < 8; c++) for (j = 0; j < 150; j++) {
+        i++; v = (j < 100 ? 1e-4 : 1e-3) * (1 + 0.05 * (rand() - 0.5))
+        printf "%d\t%.6f\t%.6f\t0.001\t%.8g\n", i, i, i * 0.001, v } }' > "$T/tele.tsv"
+"$TOOL" switches "$T/tele.tsv" --low 2e-4 --high 5e-4 --events "$T/ev.tsv" > "$T/out" 2> "$T/err"
+dl_check "telegraph: runs (exit $?)" test -s "$T/out"
+dl_check "telegraph: 15 switches (8 to solid, 7 to fluid; the first state is not one)" \
+    test "$(col switches "$T/out") $(col to_solid "$T/out") $(col to_fluid "$T/out")" = "15 8 7"
+dl_check "telegraph: 7 complete solid dwells of 0.05 strain, 7 fluid ones of 0.1" \
+    bash -c "[ $(col n_solid "$T/out") = 7 ] && [ $(col n_fluid "$T/out") = 7 ] &&
+        $(declare -f near); near $(col dwell_strain_solid "$T/out") 0.05 1e-9 && near $(col dwell_strain_fluid "$T/out") 0.1 1e-9"
+dl_check "telegraph: the events file has a row per switch" test "$(tail -n +2 "$T/ev.tsv" | grep -c .)" = 15
+"$TOOL" switches "$T/tele.tsv" --auto > "$T/auto"
+dl_check "telegraph --auto: bimodal, thresholds near the two levels, the same 15 switches" \
+    bash -c "[ $(col bimodal "$T/auto") = 1 ] && [ $(col switches "$T/auto") = 15 ] &&
+        $(declare -f near); near $(col low "$T/auto") 1e-4 1e-5 && near $(col high "$T/auto") 1e-3 1e-4"
+awk 'BEGIN { srand(5); print "step\ttime\tstrain\tsxy"
+    for (i = 1; i <= 2000; i++) { g = sqrt(-2 * log(1 - rand())) * cos(6.283185307 * rand())
+        printf "%d\t%d\t%.4f\t%.8g\n", i, i, i * 1e-3, 1e-4 * exp(0.1 * g) } }' > "$T/one.tsv"
+"$TOOL" switches "$T/one.tsv" --auto > "$T/one"
+dl_check "one peak --auto: not bimodal, nothing counted, thresholds nan" \
+    test "$(col bimodal "$T/one") $(col switches "$T/one") $(col low "$T/one")" = "0 0 nan"
+
+# ---- against the daemon's own detector, fed the same steps
+dl_start
+dl_open c1
+dl_cmd c1 "set-n 100"
+dl_cmd c1 "set-phi 0.70"
+dl_cmd c1 "set-rate 1e-2"
+dl_cmd c1 "prepare"
+dl_cmd c1 "run steps=3000"
+dl_cmd c1 "wait"
+dl_cmd c1 "get-stress"
+m=$(dl_kv "$DL_REPLY" sxy)
+lo=$(awk -v m="$m" 'BEGIN { printf "%.17g", 0.97 * m }')
+hi=$(awk -v m="$m" 'BEGIN { printf "%.17g", 1.03 * m }')
+dl_cmd c1 "set-switch low=$lo high=$hi"
+dl_close c1
+timeout 60 "$DL_BIN/rheoctl" --socket "$DL_SOCK" follow stress every=1 --then "run steps=10000" \
+    --until-event finished > "$T/live.tsv" 2> "$T/live.err"
+dl_open c2
+dl_cmd c2 "get-switches"
+daemon_sw=$(dl_kv "$DL_REPLY" switches)
+daemon_solid=$(dl_kv "$DL_REPLY" dwell_strain_solid)
+daemon_frac=$(dl_kv "$DL_REPLY" frac_solid)
+"$TOOL" switches "$T/live.tsv" --low "$lo" --high "$hi" > "$T/live"
+dl_check "live: the daemon switched at least 4 times in 10000 steps ($daemon_sw)" test "${daemon_sw:-0}" -ge 4
+dl_check "live: the tool counts the daemon's switches ($(col switches "$T/live") = $daemon_sw)" \
+    test "$(col switches "$T/live")" = "$daemon_sw"
+dl_check "live: and its mean solid dwell and solid fraction" \
+    bash -c "$(declare -f near); near $(col dwell_strain_solid "$T/live") $daemon_solid 1e-9 && near $(col frac_solid "$T/live") $daemon_frac 1e-6"
+dl_close c2
+
+# ---- bad input
+"$TOOL" switches "$T/tele.tsv" --column nope --auto > /dev/null 2> "$T/err"
+st=$?
+dl_check "a missing column: exit 2 and says which" bash -c "[ $st = 2 ] && grep -q 'must name step, time, strain and nope' '$T/err'"
+printf 'step\ttime\tstrain\tsxy\n1\t1\t0.1\tx\n' > "$T/bad.tsv"
+"$TOOL" switches "$T/bad.tsv" --auto > /dev/null 2> "$T/err"
+st=$?
+dl_check "a malformed row: exit 2 with FILE:LINE" bash -c "[ $st = 2 ] && grep -q 'bad.tsv:2: not a row of numbers' '$T/err'"
+"$TOOL" switches "$T/tele.tsv" --low 1e-3 --high 1e-4 > /dev/null 2> "$T/err"
+st=$?
+dl_check "thresholds out of order: exit 2" bash -c "[ $st = 2 ] && grep -q 'low < high' '$T/err'"
+"$TOOL" switches "$T/tele.tsv" --low 1e-4 > /dev/null 2> "$T/err"
+dl_check "a low threshold without a high one: exit 2" test $? = 2
+
+dl_stop
+dl_finish
