@@ -28,6 +28,8 @@ static const rhd_cmd table[] = {
      "list the commands, or describe one"},
     {"quit", 0, 0, NULL, 0, rhd_cmd_quit, "",
      "close this connection (the daemon goes on)"},
+    {"auth", 0, 1, NULL, 0, rhd_cmd_auth, "TOKEN",
+     "authenticate a TCP connection with the daemon's token (before any other command)"},
     {"shutdown", 0, 0, NULL, 0, rhd_cmd_shutdown, "",
      "stop the daemon after this step, as on SIGTERM"},
     /* the sample */
@@ -206,6 +208,11 @@ void rhd_dispatch(rhd_engine *e, rhd_peer *peer, const char *line, size_t len)
 
 /* ---- helpers ---- */
 
+int rhd_kv_meas(proto_out *o, const char *key, double v)
+{
+    return isfinite(v) ? proto_kv_double(o, key, v) : 0;
+}
+
 int rhd_ok_end(rhd_call *c)
 {
     proto_kv_long(c->out, "step", rhd_engine_step(c->e));
@@ -214,7 +221,12 @@ int rhd_ok_end(rhd_call *c)
 
 static int number_error(rhd_call *c, int rc, const char *what, const char *text)
 {
-    if (rc == RH_ERANGE)
+    /* out of a double's range either way: too large (overflow) or, a non-zero literal, too
+     * close to zero to be anything but zero (underflow) */
+    if (rc == RH_ERANGE && fabs(strtod(text, NULL)) < 1.0)
+        snprintf(c->why, sizeof c->why, "%s: '%.40s' underflows a double (it rounds to 0)", what,
+                 text);
+    else if (rc == RH_ERANGE)
         snprintf(c->why, sizeof c->why, "%s: '%.40s' overflows a double", what, text);
     else
         snprintf(c->why, sizeof c->why, "%s: '%.40s' is not a number", what, text);

@@ -59,6 +59,9 @@ void rhd_reply_error(rhd_engine *e, rhd_peer *peer, int code, const char *msg);
 
 /* Ends an ok reply: appends " step=K" (the step at which the command was applied) and LF. */
 int rhd_ok_end(rhd_call *c);
+/* A measured value in a get-* reply: written when finite, left out otherwise, so that no
+ * reply says nan; the count or flag keys beside it say why it is missing. */
+int rhd_kv_meas(proto_out *o, const char *key, double v);
 /* A positional number in [lo, hi]; errors name `what` and the range. */
 int rhd_arg_double(rhd_call *c, int idx, const char *what, double lo, double hi, double *out);
 /* An optional key=number in [lo, hi] (*found says whether it was there). */
@@ -81,6 +84,12 @@ const char *rhd_until_name(int until);
 int rhd_refuse_unstable(rhd_call *c);
 /* Appends one line of free text (help): bytes outside 0x20..0x7e become '?'. */
 int rhd_out_line(proto_out *o, const char *text);
+
+/* The `status` reply into o (busy: the command that is running, "none" for a reply of the
+ * engine itself; queued_us: how long the request waited). */
+int rhd_status_write(rhd_engine *e, proto_out *o, const char *busy, long queued_us);
+/* RH_ERANGE with why set when a sample of n disks is above the daemon's --max-n. */
+int rhd_check_max_n(rhd_call *c, long n);
 
 /* ---- handlers, by file ---- */
 
@@ -138,6 +147,7 @@ int rhd_stress_status(const rhd_engine *e, proto_out *o);
 int rhd_cmd_help(rhd_call *c);
 int rhd_cmd_quit(rhd_call *c);
 int rhd_cmd_shutdown(rhd_call *c);
+int rhd_cmd_auth(rhd_call *c);
 
 /* Answers every pending wait (cmd_drive.c): with `ok finished=F ...` when unstable is 0,
  * else with `err unstable ...`; their held commands run after the current message. */

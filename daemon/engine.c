@@ -1,6 +1,7 @@
 /* The simulation thread's loop, its peers, and what happens at a step: statistics, data
  * records for the subscribers that are due, and the end of a programme or an instability.
  * See engine.h for the contract. */
+#define _GNU_SOURCE /* memmem */
 #include "engine.h"
 
 #include <math.h>
@@ -73,7 +74,8 @@ static void batch_send(rhd_engine *e, rhd_peer *p)
 static void batch_send_all(rhd_engine *e)
 {
     if (e->batched)
-        for (rhd_peer *p = e->peers; p; p = p->next) batch_send(e, p);
+        for (rhd_peer *p = e->peers; p; p = p->next)
+            batch_send(e, p);
     e->batch_sent = uv_hrtime();
 }
 
@@ -84,7 +86,8 @@ static int batch_add(rhd_engine *e, rhd_peer *p, const char *text, size_t len)
     rhd_batch *bt = &p->batch;
     if (bt->len + len > bt->cap) {
         size_t cap = bt->cap ? bt->cap : 4096;
-        while (cap < bt->len + len) cap *= 2;
+        while (cap < bt->len + len)
+            cap *= 2;
         char *buf = realloc(bt->buf, cap);
         if (!buf) return -1;
         bt->buf = buf, bt->cap = cap;
@@ -162,14 +165,69 @@ int rhd_engine_subscribers(const rhd_engine *e)
 
 static rhd_peer *peer_find(rhd_engine *e, uint64_t id);
 
+/* Records dropped at the source are told before the next line the peer gets (a record's
+ * batch carries them, or this event), so that at every reply the records a connection
+ * received plus the dropped ones it was told of are exactly those it was due. */
+static void tell_src_dropped(rhd_engine *e, rhd_peer *p)
+{
+    char line[64];
+    int n = snprintf(line, sizeof line, "event dropped n=%ld\n", p->src_dropped);
+    rhd_blob *b = rhd_blob_new(p->id, RHD_OUT_EVENT, line, (size_t)n);
+    if (!b) return; /* told later */
+    p->src_dropped = 0;
+    rhd_outbox_post(e->q, b);
+}
+
+/* Writes text[0..len) into dst with the data directory's absolute path taken out: "DIR/"
+ * becomes "" (names are relative to it, docs/files.md) and "DIR" alone ".".  A message
+ * that cut a long path short (the core quotes paths as %.200s) may hold only part of DIR:
+ * a run of at least 64 of its first bytes becomes "...".  Returns the length written (dst holds
+ * len + 1 bytes: the result is never longer). */
+static size_t scrub_dir(char *dst, const char *text, size_t len, const char *dir)
+{
+    size_t dlen = strlen(dir), key = dlen < 64 ? dlen : 64, o = 0;
+    for (size_t i = 0; i < len;) {
+        if (dlen > 1 && len - i >= key && memcmp(text + i, dir, key) == 0) {
+            size_t m = key;
+            while (m < dlen && i + m < len && text[i + m] == dir[m])
+                m++;
+            char next = i + m < len ? text[i + m] : '\0';
+            int namechar = (next >= 'a' && next <= 'z') || (next >= 'A' && next <= 'Z') ||
+                           (next >= '0' && next <= '9') || next == '.' || next == '_' ||
+                           next == '-';
+            if (m == dlen && !namechar) { /* DIR itself, not a longer name beginning so */
+                i += m;
+                if (next == '/')
+                    i++;
+                else
+                    dst[o++] = '.';
+                continue;
+            }
+            if (m >= 64) {
+                memcpy(dst + o, "...", 3);
+                o += 3;
+                i += m;
+                continue;
+            }
+        }
+        dst[o++] = text[i++];
+    }
+    dst[o] = '\0';
+    return o;
+}
+
 void rhd_engine_send(rhd_engine *e, uint64_t client, int kind, const char *text, size_t len)
 {
-    if (e->batched) { /* what the peer was sent before this goes before it */
-        if (client == RHD_ALL_CLIENTS)
-            batch_send_all(e);
-        else {
-            rhd_peer *p = peer_find(e, client);
-            if (p) batch_send(e, p);
+    /* what the peer was sent before this goes before it */
+    if (client == RHD_ALL_CLIENTS) {
+        if (e->batched) batch_send_all(e);
+        for (rhd_peer *p = e->peers; p; p = p->next)
+            if (p->src_dropped) tell_src_dropped(e, p);
+    } else {
+        rhd_peer *p = peer_find(e, client);
+        if (p) {
+            batch_send(e, p);
+            if (p->src_dropped) tell_src_dropped(e, p);
         }
     }
     rhd_blob *b = rhd_blob_new(client, kind, text, len);
@@ -177,6 +235,13 @@ void rhd_engine_send(rhd_engine *e, uint64_t client, int kind, const char *text,
         rhd_log("out of memory: a message for client %llu is lost", (unsigned long long)client);
         return;
     }
+    /* no reply or event names where the data directory is: a client knows its files by
+     * their names in it (the core's messages quote the paths they were given) */
+    const char *dir = e->cfg ? e->cfg->data_dir : NULL;
+    size_t key = dir ? strlen(dir) : 0;
+    if (key > 1 && len && (kind == RHD_OUT_REPLY || kind == RHD_OUT_EVENT) &&
+        memmem(text, len, dir, key < 64 ? key : 64))
+        b->len = scrub_dir(b->text, text, len, dir);
     rhd_outbox_post(e->q, b);
 }
 
@@ -288,14 +353,61 @@ static void peer_remove(rhd_engine *e, uint64_t id)
 
 /* ---- messages ---- */
 
+/* The commands that can take long (a large sample's allocation, preparation, relaxation,
+ * files, analyses of long series): while one runs, the loop answers `status` itself. */
+static const char *slow_command(const char *line, size_t len)
+{
+    static const char *const slow[] = {"set-n",  "set-phi",  "set-param",     "prepare",
+                                       "load",   "save",     "import-lammps", "export-lammps",
+                                       "record", "get-hist", "get-corr",      NULL};
+    size_t i = 0;
+    while (i < len && (line[i] == ' ' || line[i] == '\t'))
+        i++;
+    size_t j = i;
+    while (j < len && line[j] != ' ' && line[j] != '\t')
+        j++;
+    for (int k = 0; slow[k]; k++)
+        if (strlen(slow[k]) == j - i && memcmp(line + i, slow[k], j - i) == 0) return slow[k];
+    return NULL;
+}
+
+/* The status of now, for the loop to answer with while `busy` runs (queue.h). */
+static void publish_snapshot(rhd_engine *e, const char *busy)
+{
+    /* the records of the steps it reports go first (a status saying step=K follows the
+     * record of step K): the loop delivers what the outbox holds before answering */
+    batch_send_all(e);
+    proto_out o;
+    proto_out_init(&o);
+    rhd_status_write(e, &o, busy, 0);
+    char *text = o.overflow ? NULL : malloc(o.len + 1);
+    if (text) memcpy(text, o.buf, o.len + 1);
+    uv_mutex_lock(&e->q->snap_mu);
+    free(e->q->snap);
+    e->q->snap = text;
+    e->q->snap_len = text ? o.len : 0;
+    uv_mutex_unlock(&e->q->snap_mu);
+    proto_out_free(&o);
+    if (text) atomic_store(&e->q->busy, 1);
+}
+
 /* Executes m for p (which is not held up by a wait). */
 static void run_message(rhd_engine *e, rhd_peer *p, const rhd_msg *m)
 {
     if (p->closing) return;
     e->msg_posted = m->posted;
     switch (m->kind) {
-    case RHD_MSG_LINE:
+    case RHD_MSG_LINE: {
+        const char *slow = slow_command(m->line, m->len);
+        if (slow) publish_snapshot(e, slow);
         rhd_dispatch(e, p, m->line, m->len);
+        if (slow) atomic_store(&e->q->busy, 0);
+        break;
+    }
+    case RHD_MSG_AUTH: /* the token is not passed on: the session's log never holds it */
+        p->auth = m->line[0];
+        rhd_dispatch(e, p, "auth", 4);
+        p->auth = 0;
         break;
     case RHD_MSG_TOOLONG: {
         char msg[128];
@@ -312,9 +424,28 @@ static void run_message(rhd_engine *e, rhd_peer *p, const rhd_msg *m)
     }
 }
 
+/* The loop says p's record queue filled up (on) or drained to half (off).  While it is full
+ * no records are taken for p: they are counted as dropped at the source, and the batch
+ * not yet handed over goes the same way. */
+static void peer_stalled(rhd_engine *e, uint64_t id, int on)
+{
+    rhd_peer *p = peer_find(e, id);
+    if (!p) return;
+    p->stalled = on;
+    if (on && p->batch.nrec) {
+        p->src_dropped += p->batch.dropped + p->batch.nrec;
+        e->batched -= p->batch.nrec;
+        p->batch.len = 0, p->batch.nrec = 0, p->batch.dropped = 0;
+    }
+}
+
 static void handle_message(rhd_engine *e, rhd_msg *m)
 {
     switch (m->kind) {
+    case RHD_MSG_STALLED:
+    case RHD_MSG_DRAINED:
+        peer_stalled(e, m->client, m->kind == RHD_MSG_STALLED);
+        break;
     case RHD_MSG_SHUTDOWN:
         rhd_log("shutdown requested by signal");
         e->exiting = 1;
@@ -395,6 +526,10 @@ static void post_records(rhd_engine *e)
                          : !(fabs(ob->strain - s->last_strain) >= s->dstrain))
                 continue;
             s->last_strain = ob->strain;
+            if (p->stalled) { /* nobody reads them: not even taken */
+                p->src_dropped++;
+                continue;
+            }
             if (!done[k]) {
                 memset(&rec[k], 0, sizeof rec[k]);
                 rec[k].stream = k;

@@ -27,7 +27,7 @@
 /* A batch of records goes to the loop thread when this much time has passed since the last
  * one went (nanoseconds), when it holds this many bytes, before anything else for the same
  * peer, and before the simulation thread sleeps. */
-#define RHD_BATCH_NS (10 * 1000 * 1000)
+#define RHD_BATCH_NS    (10 * 1000 * 1000)
 #define RHD_BATCH_BYTES (32 * 1024)
 
 enum rhd_state { RHD_EMPTY = 0, RHD_READY, RHD_RUNNING, RHD_PAUSED, RHD_UNSTABLE };
@@ -56,15 +56,24 @@ typedef struct rhd_peer {
     int nsubs;
     int waiting; /* a `wait` is pending: later commands are held */
     int closing; /* `quit` or end of input seen: later lines are ignored */
+    int stalled; /* the connection's record queue is full (RHD_MSG_STALLED): no records */
+    char auth;   /* the loop's verdict on the `auth` being run: 'o'k, 'b'ad, 'n'o token */
     rhd_batch batch;
     long src_dropped; /* records dropped at the source since the last batch began */
     rhd_msg *held, *held_tail;
     struct rhd_peer *next;
 } rhd_peer;
 
+/* --max-n's default: a prepared sample takes about 260 bytes a disk (docs/protocol.md,
+ * "Resource bounds"), so 1e6 disks are some 300 MB resident and a 180 MB checkpoint. */
+#define RHD_MAX_N_DEFAULT 1000000L
+
 typedef struct rhd_config {
     const char *data_dir; /* absolute, exists */
     int threads;
+    long max_n; /* no sample with more disks (set-n, set-param n=, load) */
+    long long
+        max_data_bytes; /* bytes the data directory may hold (save, record, export); 0: no limit */
 } rhd_config;
 
 typedef struct rhd_engine {
@@ -84,10 +93,10 @@ typedef struct rhd_engine {
     int exiting;         /* shutdown requested: stop after the current message */
     uint64_t msg_posted; /* when the message being executed was queued (uv_hrtime) */
     proto_req req;
-    proto_out out;                  /* the reply being built */
-    rh_switch sw;                   /* switching detector (set-switch, cmd_stress.c) */
-    long batched;                   /* records in the peers' batches */
-    uint64_t batch_sent;            /* uv_hrtime() when batches last went out */
+    proto_out out;       /* the reply being built */
+    rh_switch sw;        /* switching detector (set-switch, cmd_stress.c) */
+    long batched;        /* records in the peers' batches */
+    uint64_t batch_sent; /* uv_hrtime() when batches last went out */
 } rhd_engine;
 
 int rhd_engine_init(rhd_engine *e, rhd_queues *q, const rhd_config *cfg, char *why, size_t whylen);

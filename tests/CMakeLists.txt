@@ -15,3 +15,14 @@ foreach(src ${RHEOD_SH_TESTS})
   add_test(NAME ${name} COMMAND bash ${src} ${PROJECT_BINARY_DIR}/bin)
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
 endforeach()
+# test_rheoview.sh needs chromium and node; it exits 77 when it cannot install them.
+if(TEST test_rheoview)
+  set_tests_properties(test_rheoview PROPERTIES SKIP_RETURN_CODE 77)
+endif()
+# test_slurm starts a private Slurm (as root; it installs slurm-wlm and munge when missing):
+# where it cannot, it says so and exits 77, which ctest counts as skipped
+if(TEST test_slurm)
+  set_tests_properties(test_slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+endif()
+# needs a tmpfs mounted in a user namespace (unshare -rm); says so and exits 77 without one
+set_tests_properties(test_daemon_full_disk PROPERTIES SKIP_RETURN_CODE 77)

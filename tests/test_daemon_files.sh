@@ -46,6 +46,7 @@ dl_cmd a "get-stress"
 sxy_saved=$(kv sxy)
 dl_cmd a "resume"
 dl_cmd a "run steps=100"
+dl_cmd a "wait" # the programme over before the failed loads (their "before" is its end)
 dl_cmd a "status"
 dl_note "after more steps: $DL_REPLY"
 

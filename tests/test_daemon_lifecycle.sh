@@ -54,8 +54,11 @@ dl_check "socket belongs to us" test "$(stat -c %u "$DL_SOCK")" = "$(id -u)"
 dl_check "--data-dir created with its parents" test -d "$DL_TMP/new/nested/data"
 port=$(sed -n 's/.*listening on tcp:127.0.0.1:\([0-9]*\).*/\1/p' "$DL_TMP/daemon.log" | tail -1)
 dl_check "the log names the TCP port" test -n "$port"
-out=$(printf 'status\n' | timeout 20 socat -t 20 - "TCP:127.0.0.1:$port")
-dl_check "TCP client gets a reply" dl_prefix "$out" "ok state=empty "
+dl_check "the TCP token file is 0600 even under umask 000" \
+    test "$(stat -c %a "$DL_SOCK.token" 2>/dev/null)" = 600
+out=$(printf 'auth %s\nstatus\n' "$(head -1 "$DL_SOCK.token")" |
+    timeout 20 socat -t 20 - "TCP:127.0.0.1:$port" | sed -n '2p')
+dl_check "TCP client gets a reply (after auth)" dl_prefix "$out" "ok state=empty "
 dl_check "--threads 2 is in effect" test "$(dl_kv "$out" threads)" = 2
 
 # ---- a live socket is not stolen; a TCP port in use is an error that leaves no file

@@ -21,7 +21,7 @@ finite() { awk -v a="$1" 'BEGIN { exit !(a == a + 0 && a != "nan" && a != "inf" 
 
 dl_cmd a "status"
 dl_check "status on a new daemon: state=empty" dl_prefix "$DL_REPLY" "ok state=empty "
-dl_check "status keys" keys_are "state n phi L time strain gdot prog until amount done clients subscribers waiters threads record record_samples queued_us step"
+dl_check "status keys" keys_are "state n phi L time strain gdot prog until amount done clients subscribers stalled waiters threads record record_samples busy queued_us step"
 dl_check "status: one client, no subscribers" test "$(kv clients)/$(kv subscribers)" = "1/0"
 
 dl_cmd a "set-n 300"
@@ -133,7 +133,8 @@ dl_check "wait without a programme answers at once" dl_prefix "$DL_REPLY" "ok fi
 dl_cmd a "reset-stats"
 dl_check "reset-stats" test "$DL_REPLY" = "ok reset=1 step=$kstop"
 dl_cmd a "get-stress"
-dl_check "after reset-stats: samples=0, sxy=nan" test "$(kv samples)/$(kv sxy)" = "0/nan"
+dl_check "after reset-stats: samples=0, no sxy and no nan (means of nothing are left out)" \
+    bash -c '[ "$1" = 0 ] && [[ " $2 " != *" sxy="* && " $2 " != *"=nan "* ]]' _ "$(kv samples)" "$DL_REPLY"
 dl_cmd a "run strain=0.005"
 dl_cmd a "wait"
 dl_check "run strain=0.005 finishes" test "$(kv finished)" = 1
@@ -146,7 +147,7 @@ dl_cmd a "set-param dt=0.005 mu=0.5"
 dl_check "set-param dt=0.005 mu=0.5" dl_prefix "$DL_REPLY" "ok dt=0.0050000000000000001 mu=0.5 state=ready reset=1 stopped=0 step="
 dl_cmd a "get-param"
 dl_check "get-param: every parameter" \
-    keys_are "n phi r_small r_large frac_large density kn gn kt gt mu zeta dt skin inertia seed mass dashpot arm coulomb veval lees step"
+    keys_are "n phi r_small r_large frac_large density kn gn kt gt mu zeta dt skin inertia seed mass dashpot arm coulomb veval lees spring preset step"
 dl_check "get-param: the new values" test "$(kv dt)/$(kv mu)/$(kv mass)" = "0.0050000000000000001/0.5/disc"
 dl_cmd a "set-param seed=7"
 dl_check "set-param seed=7 empties the sample" dl_prefix "$DL_REPLY" "ok seed=7 state=empty reset=1"
