@@ -6,7 +6,7 @@
 
 #include "commands.h"
 #include "error.h"
-
+#include "log.h"
 
 static void kv_prog(rhd_call *c, const rh_prog *g)
 {
@@ -183,6 +183,7 @@ void rhd_answer_waits(rhd_engine *e, int finished, int unstable)
         else
             wait_reply(e, &o, finished);
         rhd_engine_send(e, p->id, RHD_OUT_REPLY, o.buf, o.len);
+        rhd_log_err(p->id, o.buf, o.len, "wait", 4, NULL);
         p->waiting = 0;
     }
 }

@@ -311,6 +311,7 @@ static int record_start(rhd_call *c)
     }
     rh_h5md_opts o;
     rh_h5md_opts_default(&o);
+    o.author = e->cfg ? e->cfg->author : NULL;
     int rc = rhd_key_count(c, "every", 1, 1e12, &o.every, NULL);
     if (rc < 0) return rc;
     const char *what = proto_get(c->req, "what");

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "error.h"
+#include "log.h"
 
 const char *const RHD_ANY_KEY[] = {"*", NULL};
 
@@ -178,12 +179,14 @@ void rhd_dispatch(rhd_engine *e, rhd_peer *peer, const char *line, size_t len)
     if (rc == PROTO_EMPTY) rc = RH_EINVAL; /* the loop drops blank lines; be safe anyway */
     if (rc < 0) {
         rhd_reply_error(e, peer, rc, req->why);
+        rhd_log_err(peer->id, o->buf, o->len, line, len, NULL);
         return;
     }
     const rhd_cmd *cmd = rhd_command_find(req->name);
     if (!cmd) {
         proto_err(o, rh_err_word(RH_EUNKNOWN), "unknown command '%.40s' (try help)", req->name);
         send_reply(e, peer, o);
+        rhd_log_err(peer->id, o->buf, o->len, line, len, NULL);
         return;
     }
     rhd_call c = {.e = e, .peer = peer, .req = req, .out = o};
@@ -197,6 +200,7 @@ void rhd_dispatch(rhd_engine *e, rhd_peer *peer, const char *line, size_t len)
     if (rc < 0) {
         proto_out_reset(o);
         proto_err(o, rh_err_word(rc), "%s", c.why[0] ? c.why : rh_err_msg(rc));
+        rhd_log_err(peer->id, o->buf, o->len, line, len, NULL);
     }
     send_reply(e, peer, o);
     if (c.close_after) {

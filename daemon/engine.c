@@ -414,6 +414,7 @@ static void run_message(rhd_engine *e, rhd_peer *p, const rhd_msg *m)
         snprintf(msg, sizeof msg, "line longer than %d bytes: ignored up to its end",
                  PROTO_MAX_LINE);
         rhd_reply_error(e, p, RH_ETOOLONG, msg);
+        rhd_log_err(p->id, e->out.buf, e->out.len, NULL, 0, "a line over the length limit");
         break;
     }
     case RHD_MSG_EOF:

@@ -74,6 +74,7 @@ typedef struct rhd_config {
     long max_n; /* no sample with more disks (set-n, set-param n=, load) */
     long long
         max_data_bytes; /* bytes the data directory may hold (save, record, export); 0: no limit */
+    const char *author; /* author/name of H5MD recordings (--author, $USER, the login name) */
 } rhd_config;
 
 typedef struct rhd_engine {

@@ -104,6 +104,21 @@ static int probe(const char *path, char *why, size_t whylen)
     return 0;
 }
 
+/* Whether the directory that would hold path exists (a socket "name" alone: the current
+ * directory). */
+static int dir_exists(const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    if (!slash) return 1;
+    char dir[sizeof((struct sockaddr_un *)0)->sun_path];
+    size_t n = slash == path ? 1 : (size_t)(slash - path);
+    if (n >= sizeof dir) return 1;
+    memcpy(dir, path, n);
+    dir[n] = '\0';
+    struct stat st;
+    return stat(dir, &st) == 0 && S_ISDIR(st.st_mode);
+}
+
 int rhd_unix_bind(uv_pipe_t *h, const char *path, struct stat *st, char *why, size_t whylen)
 {
     struct sockaddr_un sa;
@@ -118,6 +133,12 @@ int rhd_unix_bind(uv_pipe_t *h, const char *path, struct stat *st, char *why, si
     rc = uv_pipe_bind(h, path);
     umask(old);
     if (rc < 0) {
+        /* libuv reports a missing directory as EACCES (Windows' word for it): say what it
+         * is, since "permission denied" sends a user (even root) after the wrong cause */
+        if (rc == UV_EACCES && !dir_exists(path)) {
+            snprintf(why, whylen, "cannot bind %s: no such directory (create it first)", path);
+            return RHD_EXIT_FAIL;
+        }
         snprintf(why, whylen, "cannot bind %s: %s", path, uv_strerror(rc));
         return RHD_EXIT_FAIL;
     }

@@ -109,3 +109,18 @@ void rhd_log_clean(char *dst, size_t size, const char *text, size_t len, size_t 
     }
     dst[i] = '\0';
 }
+
+void rhd_log_err(unsigned long long client, const char *reply, size_t rlen, const char *line,
+                 size_t llen, const char *what)
+{
+    if (rlen < 4 || memcmp(reply, "err ", 4) != 0) return;
+    while (rlen && (reply[rlen - 1] == '\n' || reply[rlen - 1] == '\r'))
+        rlen--;
+    char r[320], l[220];
+    rhd_log_clean(r, sizeof r, reply, rlen, 300);
+    if (line)
+        rhd_log_clean(l, sizeof l, line, llen, 200);
+    else
+        rhd_log_clean(l, sizeof l, what ? what : "", what ? strlen(what) : 0, 200);
+    rhd_log("client %llu < %s (%s%s)", client, r, line ? "command: " : "", l);
+}

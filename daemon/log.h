@@ -17,4 +17,11 @@ void rhd_log(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
  * 0x20..0x7e shown as '?' and "..." appended when cut: user text is safe to log. */
 void rhd_log_clean(char *dst, size_t size, const char *text, size_t len, size_t max);
 
+/* Logs an `err` reply: "client ID < err WORD message (command: LINE)", both cleaned with
+ * rhd_log_clean (the line clipped to 200 bytes, the reply to 300; a trailing LF dropped).
+ * line may be NULL for a reply to something that was not a command line (what says what
+ * it was then).  Does nothing for a reply that is not an `err`. */
+void rhd_log_err(unsigned long long client, const char *reply, size_t rlen, const char *line,
+                 size_t llen, const char *what);
+
 #endif

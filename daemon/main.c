@@ -1,7 +1,8 @@
 /* rheod: the virtual rheometer daemon.
  *
  *   rheod --socket PATH [--data-dir DIR] [--tcp 127.0.0.1:PORT] [--threads N]
- *         [--sim-cpus LIST] [--log FILE]
+ *         [--sim-cpus LIST] [--log FILE] [--token-file FILE] [--max-n N]
+ *         [--max-data-bytes B] [--author NAME] [--config FILE]
  *
  * Two threads: this one runs the libuv loop (server.c: sockets, clients, framing, write
  * queues, signals); the simulation thread (engine.c) owns the sample and executes every
@@ -15,7 +16,9 @@
 #include <gsl/gsl_errno.h>
 #include <limits.h>
 #include <math.h>
+#include <pwd.h>
 #include <signal.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -42,7 +45,7 @@ static void usage(FILE *fp)
 {
     fprintf(fp, "usage: rheod --socket PATH [--data-dir DIR] [--tcp HOST:PORT] [--threads N]\n"
                 "             [--sim-cpus LIST] [--log FILE] [--token-file FILE] [--max-n N]\n"
-                "             [--max-data-bytes B]\n"
+                "             [--max-data-bytes B] [--author NAME] [--config FILE]\n"
                 "  --socket PATH    Unix socket to listen on (created mode 0600)\n"
                 "  --data-dir DIR   where files are read and written (default: .; created)\n"
                 "  --tcp HOST:PORT  also listen on TCP; HOST must be a loopback address\n"
@@ -55,6 +58,11 @@ static void usage(FILE *fp)
                 "                   save, record and export-lammps refuse or stop; default none)\n"
                 "  --token-file F   TCP clients must send `auth TOKEN` with the token in F\n"
                 "                   (default: a new one, written to PATH.token, mode 0600)\n"
+                "  --author NAME    author/name of H5MD recordings (default: $USER, else the\n"
+                "                   login name, else unknown)\n"
+                "  --config FILE    read settings from FILE first: `key = value` lines with the\n"
+                "                   long options' names as keys (socket = /run/rheod.sock),\n"
+                "                   `#` comments; options on the command line override them\n"
                 "The protocol is in docs/protocol.md; try `echo help | nc -U PATH`.\n");
 }
 
@@ -182,76 +190,234 @@ static int token_write(const char *path, const char *tok, char *why, size_t whyl
     return 0;
 }
 
+/* ---- the settings: command line and --config ---- */
+
+static const struct option opts[] = {
+    {"socket", required_argument, NULL, 's'},
+    {"data-dir", required_argument, NULL, 'd'},
+    {"tcp", required_argument, NULL, 't'},
+    {"threads", required_argument, NULL, 'j'},
+    {"log", required_argument, NULL, 'l'},
+    {"help", no_argument, NULL, 'h'},
+    {"version", no_argument, NULL, 'V'},
+    {"sim-cpus", required_argument, NULL, 'c'},
+    {"token-file", required_argument, NULL, 'k'},
+    {"max-n", required_argument, NULL, 'n'},
+    {"max-data-bytes", required_argument, NULL, 'q'},
+    {"author", required_argument, NULL, 'a'},
+    {"config", required_argument, NULL, 'f'},
+    {NULL, 0, NULL, 0},
+};
+
+#define AUTHOR_MAX 255
+
+typedef struct settings {
+    const char *socket_path, *data_dir, *tcp, *log_path, *sim_cpus, *token_file, *author;
+    long threads, max_n;
+    long long max_data;
+} settings;
+
+/* "rheod: " + where (empty on the command line, "FILE:LINE: " for --config) + the message */
+static void opt_error(const char *where, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+static void opt_error(const char *where, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "rheod: %s", where);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+}
+
+/* Takes the value of one option (ch as in opts) into st.  arg stays owned by the caller and
+ * must outlive st.  0, or the exit status (RHD_EXIT_USAGE) after saying why on stderr. */
+static int opt_apply(settings *st, int ch, const char *arg, const char *where)
+{
+    char *end;
+    switch (ch) {
+    case 's':
+        st->socket_path = arg;
+        break;
+    case 'd':
+        st->data_dir = arg;
+        break;
+    case 't':
+        st->tcp = arg;
+        break;
+    case 'j':
+        errno = 0;
+        st->threads = strtol(arg, &end, 10);
+        if (!*arg || *end || errno || st->threads < 1 || st->threads > 1024) {
+            opt_error(where, "--threads wants a whole number in [1, 1024]");
+            return RHD_EXIT_USAGE;
+        }
+        break;
+    case 'l':
+        st->log_path = arg;
+        break;
+    case 'c':
+        st->sim_cpus = arg;
+        break;
+    case 'k':
+        st->token_file = arg;
+        break;
+    case 'n': {
+        errno = 0;
+        double v = strtod(arg, &end);
+        if (!*arg || *end || errno || !(v >= 1 && v <= 2e7) || v != (double)(long)v) {
+            opt_error(where, "--max-n wants a whole number of disks in [1, 2e7]");
+            return RHD_EXIT_USAGE;
+        }
+        st->max_n = (long)v;
+        break;
+    }
+    case 'q':
+        if (parse_bytes(arg, &st->max_data) < 0) {
+            opt_error(where, "--max-data-bytes wants a size in bytes, e.g. 500000000, 800M or 2G "
+                             "(K, M, G, T: powers of 1024)");
+            return RHD_EXIT_USAGE;
+        }
+        break;
+    case 'a': {
+        size_t n = strlen(arg);
+        int ok = n >= 1 && n <= AUTHOR_MAX;
+        for (size_t i = 0; ok && i < n; i++)
+            ok = (unsigned char)arg[i] >= 0x20 && arg[i] != 0x7f; /* UTF-8 welcome */
+        if (!ok) {
+            opt_error(where, "--author wants a name of 1 to %d bytes without control characters",
+                      AUTHOR_MAX);
+            return RHD_EXIT_USAGE;
+        }
+        st->author = arg;
+        break;
+    }
+    default:
+        return RHD_EXIT_USAGE;
+    }
+    return 0;
+}
+
+#define CONFIG_MAX (64 * 1024)
+
+/* The text of the --config file, kept while the settings point into it. */
+static char *config_text;
+
+static char *trim(char *a, char *b)
+{
+    while (a < b && (*a == ' ' || *a == '\t'))
+        a++;
+    while (b > a && (b[-1] == ' ' || b[-1] == '\t' || b[-1] == '\r'))
+        b--;
+    *b = '\0';
+    return a;
+}
+
+/* Reads the settings of path into st: lines `key = value` whose keys are the long options
+ * taking a value (not help, version or config), blank lines, and comments from a `#` at
+ * the start of a line or after a blank to its end.  0, or the exit status after saying
+ * why, with the line: RHD_EXIT_FAIL when the file cannot be read, RHD_EXIT_USAGE for what
+ * it says. */
+static int config_read(settings *st, const char *path)
+{
+    FILE *fp = fopen(path, "r");
+    if (!fp) {
+        fprintf(stderr, "rheod: --config %s: %s\n", path, strerror(errno));
+        return RHD_EXIT_FAIL;
+    }
+    free(config_text);
+    config_text = malloc(CONFIG_MAX + 1);
+    size_t len = config_text ? fread(config_text, 1, CONFIG_MAX + 1, fp) : 0;
+    int err = ferror(fp);
+    fclose(fp);
+    if (!config_text || err) {
+        fprintf(stderr, "rheod: --config %s: %s\n", path,
+                config_text ? "cannot read it" : "out of memory");
+        return RHD_EXIT_FAIL;
+    }
+    if (len > CONFIG_MAX) {
+        fprintf(stderr, "rheod: --config %s: larger than %d bytes\n", path, CONFIG_MAX);
+        return RHD_EXIT_USAGE;
+    }
+    config_text[len] = '\0';
+    if (memchr(config_text, '\0', len)) {
+        fprintf(stderr, "rheod: --config %s: holds a NUL byte: not a text file\n", path);
+        return RHD_EXIT_USAGE;
+    }
+    char where[PATH_MAX + 32];
+    char *line = config_text;
+    for (int no = 1; *line; no++) {
+        char *eol = strchr(line, '\n');
+        char *next = eol ? eol + 1 : line + strlen(line);
+        if (!eol) eol = next;
+        snprintf(where, sizeof where, "%.*s:%d: ", PATH_MAX, path, no);
+        for (char *p = line; p < eol; p++) /* a comment: '#' first or after a blank */
+            if (*p == '#' && (p == line || p[-1] == ' ' || p[-1] == '\t')) {
+                eol = p;
+                break;
+            }
+        char *eq = memchr(line, '=', (size_t)(eol - line));
+        char *key = trim(line, eq ? eq : eol);
+        if (!eq) {
+            if (*key) {
+                opt_error(where, "expected `key = value`, got '%.80s'", key);
+                return RHD_EXIT_USAGE;
+            }
+            line = next;
+            continue;
+        }
+        char *val = trim(eq + 1, eol);
+        const struct option *o = opts;
+        while (o->name && strcmp(o->name, key) != 0)
+            o++;
+        if (!o->name || o->has_arg != required_argument || o->val == 'f') {
+            opt_error(where,
+                      "unknown key '%.80s' (the keys: socket, data-dir, tcp, threads, "
+                      "sim-cpus, log, token-file, max-n, max-data-bytes, author)",
+                      key);
+            return RHD_EXIT_USAGE;
+        }
+        if (!*val) {
+            opt_error(where, "%s wants a value", key);
+            return RHD_EXIT_USAGE;
+        }
+        int rc = opt_apply(st, o->val, val, where);
+        if (rc) return rc;
+        line = next;
+    }
+    return 0;
+}
+
+/* The author of recordings without --author: $USER, else the login name, else "unknown". */
+static const char *author_default(void)
+{
+    const char *u = getenv("USER");
+    if (u && *u) return u;
+    struct passwd *pw = getpwuid(getuid());
+    if (pw && pw->pw_name && *pw->pw_name) return pw->pw_name;
+    return "unknown";
+}
+
 int main(int argc, char **argv)
 {
-    static const struct option opts[] = {
-        {"socket", required_argument, NULL, 's'},
-        {"data-dir", required_argument, NULL, 'd'},
-        {"tcp", required_argument, NULL, 't'},
-        {"threads", required_argument, NULL, 'j'},
-        {"log", required_argument, NULL, 'l'},
-        {"help", no_argument, NULL, 'h'},
-        {"version", no_argument, NULL, 'V'},
-        {"sim-cpus", required_argument, NULL, 'c'},
-        {"token-file", required_argument, NULL, 'k'},
-        {"max-n", required_argument, NULL, 'n'},
-        {"max-data-bytes", required_argument, NULL, 'q'},
-        {NULL, 0, NULL, 0},
-    };
-    const char *socket_path = NULL, *data_dir = ".", *tcp = NULL, *log_path = NULL;
-    const char *sim_cpus = NULL, *token_file = NULL;
-    long threads = 1, max_n = RHD_MAX_N_DEFAULT;
-    long long max_data = 0;
+    settings st = {.data_dir = ".", .threads = 1, .max_n = RHD_MAX_N_DEFAULT};
     int ch;
     /* GSL aborts on an internal error by default; rheod checks every return instead */
     gsl_set_error_handler_off();
+    /* --config first, wherever it stands, so that the command line overrides the file */
+    const char *config = NULL;
+    opterr = 0;
+    while ((ch = getopt_long(argc, argv, "", opts, NULL)) != -1)
+        if (ch == 'f') config = optarg;
+    opterr = 1;
+    optind = 0; /* glibc: 0 starts the scan afresh */
+    if (config) {
+        int rc = config_read(&st, config);
+        if (rc) return rc;
+    }
     while ((ch = getopt_long(argc, argv, "", opts, NULL)) != -1) {
         switch (ch) {
-        case 's':
-            socket_path = optarg;
-            break;
-        case 'd':
-            data_dir = optarg;
-            break;
-        case 't':
-            tcp = optarg;
-            break;
-        case 'j': {
-            char *end;
-            errno = 0;
-            threads = strtol(optarg, &end, 10);
-            if (!*optarg || *end || errno || threads < 1 || threads > 1024) {
-                fprintf(stderr, "rheod: --threads wants a whole number in [1, 1024]\n");
-                return RHD_EXIT_USAGE;
-            }
-            break;
-        }
-        case 'l':
-            log_path = optarg;
-            break;
-        case 'c':
-            sim_cpus = optarg;
-            break;
-        case 'k':
-            token_file = optarg;
-            break;
-        case 'n': {
-            char *end;
-            errno = 0;
-            double v = strtod(optarg, &end);
-            if (!*optarg || *end || errno || !(v >= 1 && v <= 2e7) || v != (double)(long)v) {
-                fprintf(stderr, "rheod: --max-n wants a whole number of disks in [1, 2e7]\n");
-                return RHD_EXIT_USAGE;
-            }
-            max_n = (long)v;
-            break;
-        }
-        case 'q':
-            if (parse_bytes(optarg, &max_data) < 0) {
-                fprintf(stderr, "rheod: --max-data-bytes wants a size in bytes, e.g. 500000000, "
-                                "800M or 2G (K, M, G, T: powers of 1024)\n");
-                return RHD_EXIT_USAGE;
-            }
+        case 'f':
             break;
         case 'h':
             usage(stdout);
@@ -259,11 +425,20 @@ int main(int argc, char **argv)
         case 'V':
             printf("rheod %s (commit %s)\n", RHEOD_VERSION, RHEOD_COMMIT);
             return 0;
-        default:
+        case '?':
+        case ':':
             usage(stderr);
             return RHD_EXIT_USAGE;
+        default: {
+            int rc = opt_apply(&st, ch, optarg, "");
+            if (rc) return rc;
+        }
         }
     }
+    const char *socket_path = st.socket_path, *data_dir = st.data_dir, *tcp = st.tcp;
+    const char *log_path = st.log_path, *sim_cpus = st.sim_cpus, *token_file = st.token_file;
+    long threads = st.threads, max_n = st.max_n;
+    long long max_data = st.max_data;
     if (optind < argc || !socket_path) {
         if (!socket_path) fprintf(stderr, "rheod: --socket PATH is required\n");
         usage(stderr);
@@ -314,8 +489,11 @@ int main(int argc, char **argv)
     signal(SIGUSR1, SIG_IGN); /* no meaning (yet): ignored rather than fatal */
     signal(SIGUSR2, SIG_IGN);
 
-    rhd_config cfg = {
-        .data_dir = data_abs, .threads = (int)threads, .max_n = max_n, .max_data_bytes = max_data};
+    rhd_config cfg = {.data_dir = data_abs,
+                      .threads = (int)threads,
+                      .max_n = max_n,
+                      .max_data_bytes = max_data,
+                      .author = st.author ? st.author : author_default()};
     uv_loop_t loop;
     rhd_queues q;
     rhd_engine engine;
@@ -381,10 +559,10 @@ int main(int argc, char **argv)
         CPU_AND(&rest, &rest, &loop_cpus);
         sched_setaffinity(0, sizeof loop_cpus, CPU_COUNT(&rest) > 0 ? &rest : &loop_cpus);
     }
-    rhd_log("rheod %s (commit %s) ready (pid %ld, data dir %s, %d thread(s)%s%s)", RHEOD_VERSION,
-            RHEOD_COMMIT,
-            (long)getpid(), data_abs, cfg.threads, sim_cpus ? ", simulation on processors " : "",
-            sim_cpus ? sim_cpus : "");
+    rhd_log("rheod %s (commit %s) ready (pid %ld, data dir %s, %d thread(s)%s%s%s%.300s)",
+            RHEOD_VERSION, RHEOD_COMMIT, (long)getpid(), data_abs, cfg.threads,
+            sim_cpus ? ", simulation on processors " : "", sim_cpus ? sim_cpus : "",
+            config ? ", settings from " : "", config ? config : "");
     uv_run(&loop, UV_RUN_DEFAULT);
     rhd_log("rheod exits");
     status = 0;
@@ -398,5 +576,6 @@ out_queues:
 out_loop:
     if (uv_loop_close(&loop) != 0) rhd_log("warning: handles left open at exit");
     rhd_log_close();
+    free(config_text);
     return status;
 }

@@ -436,10 +436,11 @@ static int token_equal(const char *a, size_t alen, const char *b)
 
 /* A reply the loop gives itself, to a client with no command in the engine (so it keeps
  * its place in the client's order). */
-static void loop_reply(rhd_client *c, int code, const char *msg)
+static void loop_reply(rhd_client *c, int code, const char *msg, const char *cmd, size_t cmdlen)
 {
     char line[256];
     int n = snprintf(line, sizeof line, "err %s %s\n", rh_err_word(code), msg);
+    rhd_log_err(c->id, line, (size_t)n, cmd, cmdlen, NULL);
     client_push(c, rhd_blob_new(c->id, RHD_OUT_REPLY, line, (size_t)n));
 }
 
@@ -466,7 +467,8 @@ static int gate_line(rhd_client *c, const char *line, size_t len)
                 : s->token ? "wrong token"
                            : "no token configured");
         if (c->tcp && !c->authed && !good) {
-            loop_reply(c, RH_EPERM, "wrong token: closing the connection");
+            /* the line holds the token: the log names the command only */
+            loop_reply(c, RH_EPERM, "wrong token: closing the connection", "auth ...", 8);
             client_finish(c);
             return -1;
         }
@@ -505,7 +507,8 @@ static int gate_line(rhd_client *c, const char *line, size_t len)
     if (c->tcp && !c->authed) {
         loop_reply(c, RH_EAUTH,
                    "authenticate first: auth TOKEN (the token is in the file the daemon "
-                   "names in its log, or the one given with --token-file)");
+                   "names in its log, or the one given with --token-file)",
+                   line, len);
         return 1;
     }
     return 0;
