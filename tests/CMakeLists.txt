@@ -26,3 +26,5 @@ if(TEST test_slurm)
 endif()
 # needs a tmpfs mounted in a user namespace (unshare -rm); says so and exits 77 without one
 set_tests_properties(test_daemon_full_disk PROPERTIES SKIP_RETURN_CODE 77)
+# needs a python3; says so and exits 77 without one
+set_tests_properties(test_python_client PROPERTIES SKIP_RETURN_CODE 77)
