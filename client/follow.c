@@ -1,7 +1,7 @@
 /* follow: subscribe to a stream and print its records as TSV.
  *
- *   rheoctl follow [stress|energy] [every=K | dstrain=X] [--count N] [--until-event E]
- *                  [--then CMD]...
+ *   rheoctl follow [stress|energy|control] [every=K | dstrain=X] [--count N]
+ *                  [--until-event E] [--then CMD]...
  *
  * Sends `subscribe STREAM ARGS...` (every=10 when ARGS has neither every= nor dstrain=;
  * the stream is stress unless named); each `data STREAM k=v ...` record then becomes one row.

@@ -22,7 +22,7 @@ static void usage(FILE *f)
 {
     fputs("usage: rheoctl [options] COMMAND [ARGS...]   send one command, print its reply\n"
           "       rheoctl [options] [-f FILE]           send commands from FILE or stdin\n"
-          "       rheoctl [options] follow [stress|energy] [every=K|dstrain=X]\n"
+          "       rheoctl [options] follow [stress|energy|control] [every=K|dstrain=X]\n"
           "                                             print a stream as TSV\n"
           "\n"
           "connection:\n"
