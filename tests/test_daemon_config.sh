@@ -6,9 +6,11 @@ source "$(dirname "$0")/daemon_lib.sh"
 dl_init test_daemon_config "$1"
 
 # rheod_fails ARGS...: runs a daemon that must refuse to start; sets RC and ERR (stderr)
+REFUSALS=
 rheod_fails() {
     ERR=$(timeout 20 "$DL_BIN/rheod" "$@" 2>&1 >/dev/null)
     RC=$?
+    REFUSALS="$REFUSALS$ERR"
 }
 
 # ---- a socket in a directory that does not exist ----
@@ -112,6 +114,8 @@ dl_check "... records the login name ($author, expected \"$login\")" test "$auth
 dl_stop
 rheod_fails --author "" --socket "$DL_TMP/x.sock"
 dl_check "an empty --author is refused (exit $RC)" test "$RC" = 2
+dl_check "no sanitizer report from the daemons that refused to start" \
+    ! eval 'printf "%s\n" "$REFUSALS" | grep -qE "Sanitizer|runtime error:"'
 dl_check "--help lists --config and --author" \
     eval '"$DL_BIN/rheod" --help | grep -q -- "--config FILE" && "$DL_BIN/rheod" --help | grep -q -- "--author NAME"'
 dl_finish

@@ -24,7 +24,8 @@ docs/protocol-syntax.md; what this module relies on:
   follow(); events also in Client.events) and reads on to the reply.
 - Values are single words without `=`: integers in decimal, reals in %.17g (`nan`, `inf`
   and `-inf` only in data and event records), anything else a word. cmd() gives ints as
-  int, reals as float, the rest as str.
+  int, reals as float, the rest as str (a real that %.17g writes as a whole number, such
+  as strain=0, comes as an int: the same in arithmetic).
 
 The physics, the commands and their keys are the daemon's: see docs/protocol.md, or
 `Client.cmd("help")`. docs/python.md has a worked example (run by the tests).
@@ -182,7 +183,7 @@ class Client:
     Use it as a context manager, or call close(). Not for use by two threads at once."""
 
     def __init__(self, socket=None, tcp=None, token=None, token_file=None, timeout=60.0,
-                 numpy=False, convert=True, max_pending=1 << 20):
+                 numpy=False, convert=True, max_pending=65536):
         self._sock = None
         self._buf = bytearray()
         self._owed = 0      # replies of commands that timed out: dropped when they come
@@ -316,8 +317,8 @@ class Client:
         return line.split(" ", 1)[0].split("\t", 1)[0]
 
     def _read_reply(self, deadline, numpy):
-        """Reads on to the next reply (keeping async lines); returns (line, Reply or
-        RheodError)."""
+        """Reads on to the next reply (keeping async lines); returns (line, Reply), or
+        (line, (word, message)) for an err reply."""
         while True:
             line = self._read_line(deadline)
             first = self._first(line)
@@ -326,8 +327,8 @@ class Client:
                 continue
             if first == "err":
                 parts = line.split(" ", 2)
-                return line, RheodError(parts[1] if len(parts) > 1 else "internal",
-                                        parts[2] if len(parts) > 2 else "")
+                return line, (parts[1] if len(parts) > 1 else "internal",
+                              parts[2] if len(parts) > 2 else "")
             if first != "ok":
                 raise ProtocolError("not a reply: %r" % line[:200])
             r = Reply(line, self.convert)
@@ -386,11 +387,8 @@ class Client:
             self._owed += 1
             raise TimeoutError("no reply from rheod within %s s%s"
                                % (t, " to %r" % command if command else "")) from None
-        if isinstance(r, RheodError):
-            r.command = command
-            r.args = ("%s: %s (command: %s)" % (r.word, r.message, command),) if command \
-                else r.args
-            raise r
+        if isinstance(r, tuple):
+            raise RheodError(r[0], r[1], command)
         return r
 
     def cmd(self, line, timeout=_DEFAULT, numpy=None):
