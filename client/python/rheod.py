@@ -423,8 +423,9 @@ class Client:
         neither is given) and yields its records as dicts (a Message: rec["strain"],
         rec["sxy"], ...; the keys of docs/protocol.md, "Data streams").
 
-        then: a command (or several) sent once subscribed, so that no record of the run it
-        starts is missed, e.g. then="run strain=0.1"; an err reply raises RheodError.
+        A generator: nothing is sent before the first record is asked for. then: a command
+        (or several) sent once subscribed, so that no record of the run it starts is
+        missed, e.g. then="run strain=0.1"; an err reply raises RheodError.
         Ends after count records, at an event named in until (default: finished, stopped,
         unstable, shutdown; None or () for none: break out of the loop yourself), when no
         line came for timeout seconds (None: no limit), or when the daemon closes the
