@@ -407,11 +407,14 @@ int main(int argc, char **argv)
     /* --config first, wherever it stands, so that the command line overrides the file */
     const char *config = NULL;
     opterr = 0;
-    while ((ch = getopt_long(argc, argv, "", opts, NULL)) != -1)
+    int help = 0;
+    while ((ch = getopt_long(argc, argv, "", opts, NULL)) != -1) {
         if (ch == 'f') config = optarg;
+        if (ch == 'h' || ch == 'V') help = 1; /* answered whatever the file holds */
+    }
     opterr = 1;
     optind = 0; /* glibc: 0 starts the scan afresh */
-    if (config) {
+    if (config && !help) {
         int rc = config_read(&st, config);
         if (rc) return rc;
     }
