@@ -51,6 +51,7 @@ dl_cmd c "help subscribe"
 streams=$(printf '%s\n' "${DL_ROWS[@]}" | sed -n 's/.*(\([a-z, ]*\)).*/\1/p' | tr -d ' ' | tr ',' ' ')
 dl_check "help subscribe names the streams ($streams)" test -n "$streams"
 sub_doc=$(awk '/^### `subscribe`/ {t = 1; next} t && /^### / {exit} t' "$PROTO")
+# shellcheck disable=SC2034 # read inside the eval below
 rc_help=$("$DL_BIN/rheoctl" --help)
 for s in $streams; do
     dl_cmd c "subscribe $s every=1000"
