@@ -12,9 +12,66 @@
 #include <unistd.h>
 
 #include "error.h"
+#include "state.h"
 
 /* ------------------------------------------------------------------------------------ */
 /* writing */
+
+/* PATH.tmp.<pid>, as a checkpoint's: the daemon removes those of dead processes at start.
+ * Made exclusively, whatever held the name removed first (never written through: a FIFO,
+ * a symbolic link).  On success *tmp (malloc'd) and *f belong to the caller, who passes
+ * them to close_tmp. */
+static int open_tmp(const char *path, char **tmp_out, FILE **f_out, char *why, size_t whylen)
+{
+    size_t plen = strlen(path);
+    char *tmp = malloc(plen + 32);
+    if (!tmp) {
+        snprintf(why, whylen, "out of memory");
+        return RH_ENOMEM;
+    }
+    snprintf(tmp, plen + 32, "%s.tmp.%ld", path, (long)getpid());
+    if (unlink(tmp) != 0 && errno != ENOENT) {
+        snprintf(why, whylen, "cannot remove the old %.200s: %s", tmp, strerror(errno));
+        free(tmp);
+        return RH_EIO;
+    }
+    int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd < 0) {
+        snprintf(why, whylen, "cannot create a temporary file beside %.200s: %s", path,
+                 strerror(errno));
+        free(tmp);
+        return RH_EIO;
+    }
+    (void)fchmod(fd, 0644);
+    FILE *f = fdopen(fd, "w");
+    if (!f) {
+        snprintf(why, whylen, "cannot open %.200s: %s", tmp, strerror(errno));
+        close(fd);
+        unlink(tmp);
+        free(tmp);
+        return RH_EIO;
+    }
+    *tmp_out = tmp, *f_out = f;
+    return 0;
+}
+
+/* Flushes, syncs and closes f, then renames tmp over path; frees tmp.  0 or RH_EIO (the
+ * temporary file removed). */
+static int close_tmp(FILE *f, char *tmp, const char *path, char *why, size_t whylen)
+{
+    int bad = ferror(f) || fflush(f) != 0 || fsync(fileno(f)) != 0;
+    int err = errno;
+    if (fclose(f) != 0 && !bad) bad = 1, err = errno;
+    if (!bad && rename(tmp, path) != 0) bad = 1, err = errno;
+    if (bad) {
+        snprintf(why, whylen, "cannot write %.200s: %s", path, strerror(err));
+        unlink(tmp);
+        free(tmp);
+        return RH_EIO;
+    }
+    free(tmp);
+    return 0;
+}
 
 int rh_lammps_write(const rh_sim *s, const char *path, char *why, size_t whylen)
 {
@@ -46,40 +103,12 @@ int rh_lammps_write(const rh_sim *s, const char *path, char *why, size_t whylen)
     if (!perm)
         for (long i = 0; i < n; i++) slot[i] = i;
 
-    /* PATH.tmp.<pid>, as a checkpoint's: the daemon removes those of dead processes at
-     * start.  Made exclusively, whatever held the name removed first (never written
-     * through: a FIFO, a symbolic link) */
-    size_t plen = strlen(path);
-    char *tmp = malloc(plen + 32);
-    if (!tmp) {
+    char *tmp = NULL;
+    FILE *f = NULL;
+    int rc = open_tmp(path, &tmp, &f, why, whylen);
+    if (rc < 0) {
         free(slot);
-        snprintf(why, whylen, "out of memory");
-        return RH_ENOMEM;
-    }
-    snprintf(tmp, plen + 32, "%s.tmp.%ld", path, (long)getpid());
-    if (unlink(tmp) != 0 && errno != ENOENT) {
-        snprintf(why, whylen, "cannot remove the old %.200s: %s", tmp, strerror(errno));
-        free(tmp);
-        free(slot);
-        return RH_EIO;
-    }
-    int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
-    if (fd < 0) {
-        snprintf(why, whylen, "cannot create a temporary file beside %.200s: %s", path,
-                 strerror(errno));
-        free(tmp);
-        free(slot);
-        return RH_EIO;
-    }
-    (void)fchmod(fd, 0644);
-    FILE *f = fdopen(fd, "w");
-    if (!f) {
-        snprintf(why, whylen, "cannot open %.200s: %s", tmp, strerror(errno));
-        close(fd);
-        unlink(tmp);
-        free(tmp);
-        free(slot);
-        return RH_EIO;
+        return rc;
     }
 
     /* tilt: the offset in [-L/2, L/2), so LAMMPS sees the same images */
@@ -117,18 +146,148 @@ int rh_lammps_write(const rh_sim *s, const char *path, char *why, size_t whylen)
     }
     free(slot);
 
-    int bad = ferror(f) || fflush(f) != 0 || fsync(fileno(f)) != 0;
-    int err = errno;
-    if (fclose(f) != 0 && !bad) bad = 1, err = errno;
-    if (!bad && rename(tmp, path) != 0) bad = 1, err = errno;
-    if (bad) {
-        snprintf(why, whylen, "cannot write %.200s: %s", path, strerror(err));
-        unlink(tmp);
-        free(tmp);
-        return RH_EIO;
+    return close_tmp(f, tmp, path, why, whylen);
+}
+
+long rh_lammps_springs(const rh_sim *s)
+{
+    if (!s->prepared || !s->nl.hx) return 0;
+    long k = 0;
+    for (long q = 0; q < s->nl.npairs; q++) k += s->nl.hx[q] != 0.0 || s->nl.hy[q] != 0.0;
+    return k;
+}
+
+/* Appends ",name" (or "name") to the list of settings the input does not reproduce. */
+static void differ(char *list, size_t len, const char *name)
+{
+    size_t used = strlen(list);
+    snprintf(list + used, len - used, "%s%s", used ? "," : "", name);
+}
+
+int rh_lammps_write_input(const rh_sim *s, const char *path, const char *data, char *differs,
+                          size_t dlen, char *why, size_t whylen)
+{
+    if (!rh_sim_prepared(s)) {
+        snprintf(why, whylen, "no configuration to write: prepare the sample first");
+        return RH_ESTATE;
     }
-    free(tmp);
-    return 0;
+    for (const char *c = data; *c; c++)
+        if (*c <= ' ' || *c == '#' || *c == '$' || *c == '"' || *c == '\'' || *c > '~') {
+            snprintf(why, whylen,
+                     "the data file's name '%.200s' has a character a LAMMPS input cannot "
+                     "hold unquoted (space, #, $, quotes)",
+                     data);
+            return RH_EINVAL;
+        }
+    const rh_params *p = rh_sim_params(s);
+    rh_view v;
+    rh_sim_view(s, &v);
+    differs[0] = '\0';
+    /* what `pair granular ... damping velocity`, `fix nve/sphere [disc]` and `fix deform`
+     * reproduce exactly (docs/validation.md, "LAMMPS's conventions as core parameters") */
+    const int disc = p->mass_model == RH_MASS_DISC;
+    const int inertia_disc = p->inertia == 0.5, inertia_sphere = p->inertia == 0.4;
+    if (!inertia_disc && !inertia_sphere) differ(differs, dlen, "inertia");
+    if (p->dashpot != RH_DASHPOT_PLAIN) differ(differs, dlen, "dashpot");
+    if (p->arm != RH_ARM_GRANULAR) differ(differs, dlen, "arm");
+    if (p->coulomb != RH_COULOMB_TOTAL) differ(differs, dlen, "coulomb");
+    if (p->veval != RH_VEVAL_HALF) differ(differs, dlen, "veval");
+    if (p->lees != RH_LEES_LAMMPS) differ(differs, dlen, "lees");
+    if (p->spring != RH_SPRING_ROTATE) differ(differs, dlen, "spring");
+    /* pair granular's tangential damping is xgammat times the normal one */
+    double xgt = 0.0;
+    if (p->gt > 0.0) {
+        if (p->gn > 0.0)
+            xgt = p->gt / p->gn;
+        else
+            differ(differs, dlen, "gt");
+    }
+    const long springs = rh_lammps_springs(s);
+
+    char *tmp = NULL;
+    FILE *f = NULL;
+    int rc = open_tmp(path, &tmp, &f, why, whylen);
+    if (rc < 0) return rc;
+    const rh_obs *o = rh_sim_obs(s);
+    fprintf(f,
+            "# LAMMPS input written by rheod: the sample's model and driving for %s\n"
+            "# (LAMMPS 29 Sep 2021, GRANULAR package; docs/validation.md).  Run it from the\n"
+            "# folder that holds this file: lmp -in FILE [-var nsteps K] [-var every K]\n"
+            "#\n"
+            "# state: n %ld phi %.17g L %.17g gdot %.17g offset %.17g (the tilt xy of the data\n"
+            "#   file, in [-L/2, L/2)), rheod step %ld strain %.17g\n",
+            data, v.n, p->phi, v.L, v.gdot, v.offset, o->step, o->strain);
+    fprintf(f,
+            "# rheod settings this reproduces: mass=%s inertia=%.17g dashpot=plain arm=granular\n"
+            "#   coulomb=total veval=half lees=lammps spring=rotate, kn gn kt gt mu zeta dt skin\n"
+            "#   density as below.  Set these in rheod for agreement to round-off\n"
+            "#   (set-param veval=half arm=granular lees=lammps).\n",
+            disc ? "disc" : "sphere", inertia_sphere ? 0.4 : 0.5);
+    if (differs[0])
+        fprintf(f,
+                "# NOT reproduced: the sample has other values of %s; LAMMPS runs the settings\n"
+                "#   above instead (see docs/validation.md for what each changes).\n",
+                differs);
+    if (springs > 0 || p->mu > 0.0)
+        fprintf(f,
+                "# tangential springs: a data file cannot hold them; the %ld of the sample are\n"
+                "#   dropped and LAMMPS starts every spring at zero (as rheod's import-lammps).\n",
+                springs);
+    fprintf(f, "\nvariable nsteps index 100\nvariable every index 10\n\n");
+    fprintf(f,
+            "units lj\n"
+            "dimension 2\n"
+            "atom_style sphere\n"
+            "boundary p p p\n"
+            "comm_modify vel yes\n"
+            "atom_modify sort 0 0\n"
+            "read_data %s\n",
+            data);
+    fprintf(f,
+            "# %s masses exactly (the data file holds them per sphere volume)\n"
+            "set group all %s %.17g\n",
+            disc ? "disc masses pi R^2 rho" : "sphere masses 4/3 pi R^3 rho",
+            disc ? "density/disc" : "density", p->density);
+    fprintf(f,
+            "# F_n = kn delta - gn v_n (no reduced mass), linear tangential spring capped at\n"
+            "# mu |F_n| (total normal force); kt gt mu as rheod's\n"
+            "pair_style granular\n"
+            "pair_coeff * * hooke %.17g %.17g tangential linear_history %.17g %.17g %.17g "
+            "damping velocity\n",
+            p->kn, p->gn, p->kt, xgt, p->mu);
+    fprintf(f,
+            "timestep %.17g\n"
+            "neighbor %.17g bin\n"
+            "neigh_modify delay 0 every 1 check yes\n"
+            "fix integ all nve/sphere%s\n",
+            p->dt, p->skin, inertia_sphere ? "" : " disc");
+    fprintf(f,
+            "# drag to the affine flow v_x = gdot (y - ylo): rheod's zeta\n"
+            "variable dragx atom -%.17g*(vx-(%.17g)*(y-ylo))\n"
+            "variable dragy atom -%.17g*vy\n"
+            "fix drag all addforce v_dragx v_dragy 0.0\n",
+            p->zeta, v.gdot, p->zeta);
+    if (v.gdot != 0.0)
+        fprintf(f,
+                "# Lees-Edwards shear at rheod's rate: the tilt goes on from the file's, flips\n"
+                "# by L at L/2 (rheod's offset wraps at L: the same images)\n"
+                "fix shear all deform 1 xy erate %.17g remap v flip yes\n",
+                v.gdot);
+    else
+        fprintf(f, "# gdot = 0: no fix deform (the tilt stays as the file has it)\n");
+    fprintf(f,
+            "fix flat all enforce2d\n"
+            "# stress as rheod's: velocities relative to the affine flow, sigma_xy = -P_xy,\n"
+            "# p = (P_xx + P_yy)/2 over L^2\n"
+            "compute tdef all temp/deform\n"
+            "compute P all pressure tdef\n"
+            "variable sxy equal -c_P[4]\n"
+            "variable p equal 0.5*(c_P[1]+c_P[2])\n"
+            "thermo_style custom step v_sxy v_p c_P[1] c_P[2] c_P[4]\n"
+            "thermo_modify format float %%.17g norm no\n"
+            "thermo ${every}\n"
+            "run ${nsteps}\n");
+    return close_tmp(f, tmp, path, why, whylen);
 }
 
 /* ------------------------------------------------------------------------------------ */
@@ -136,6 +295,9 @@ int rh_lammps_write(const rh_sim *s, const char *path, char *why, size_t whylen)
 
 #define LD_LINE_MAX 1024
 #define LD_MAX_TOK 16
+/* the shortest Atoms line, "1 1 1 1 0 0 0\n": a header claiming more atoms than the file
+ * can hold is refused before anything is allocated for them */
+#define LD_MIN_ATOM_LINE 14
 
 typedef struct {
     FILE *f;
@@ -146,6 +308,7 @@ typedef struct {
     int ntok;
     const char *comment;       /* text after '#', or NULL */
     char work[LD_LINE_MAX + 2];
+    long long size;            /* of the file (fstat), 0 when unknown */
     char *why;
     size_t whylen;
 } ld_reader;
@@ -470,17 +633,27 @@ static int read_file(rh_sim *s, ld_reader *r, ld_arrays *a)
         snprintf(r->why, r->whylen, "%.200s: xz and yz tilts must be 0 (2D)", r->path);
         return RH_EINVAL;
     }
-    if (h.tilt[0] != 0.0) {
+    /* the tilt is the Lees-Edwards offset: LAMMPS's image across y is shifted by +xy in x,
+     * as rheod's is by +offset; any multiple of Lx is no tilt (rh_sim_set_configuration_le
+     * reduces it into [0, L)).  A tilt beyond a few box lengths is no state LAMMPS writes
+     * (flip keeps it within Lx/2; without flip it is refused beyond Lx/2 by read_data) and
+     * would lose digits in the reduction: refused. */
+    if (!(fabs(h.tilt[0]) <= 64.0 * Lx)) {
         snprintf(r->why, r->whylen,
-                 "%.200s: tilt xy = %.17g: a sheared box cannot be taken over (the sample's "
-                 "image offset restarts at zero); write the file at zero tilt",
-                 r->path, h.tilt[0]);
+                 "%.200s: tilt xy = %.17g is more than 64 box lengths (Lx = %.17g)", r->path,
+                 h.tilt[0], Lx);
         return RH_EINVAL;
+    }
+    if (r->size > 0 && h.natoms > r->size / LD_MIN_ATOM_LINE) {
+        snprintf(r->why, r->whylen,
+                 "%.200s: %lld atoms cannot fit in a file of %lld bytes (truncated?)", r->path,
+                 h.natoms, r->size);
+        return RH_EIO;
     }
     if (h.natoms != (long long)rh_sim_params(s)->n) {
         snprintf(r->why, r->whylen,
-                 "%.200s holds %lld atoms but the sample has n=%ld: set n=%lld first", r->path,
-                 h.natoms, rh_sim_params(s)->n, h.natoms);
+                 "%.200s holds %lld atoms but the sample has n=%ld", r->path,
+                 h.natoms, rh_sim_params(s)->n);
         return RH_EINVAL;
     }
     const size_t n = (size_t)h.natoms;
@@ -562,8 +735,9 @@ static int read_file(rh_sim *s, ld_reader *r, ld_arrays *a)
         }
     }
     char w[256];
-    rc = rh_sim_set_configuration(s, Lx, a->x, a->y, a->rad, got_vel ? a->vx : NULL,
-                                  got_vel ? a->vy : NULL, got_vel ? a->w : NULL, w, sizeof w);
+    rc = rh_sim_set_configuration_le(s, Lx, h.tilt[0], a->x, a->y, a->rad,
+                                     got_vel ? a->vx : NULL, got_vel ? a->vy : NULL,
+                                     got_vel ? a->w : NULL, w, sizeof w);
     if (rc < 0) snprintf(r->why, r->whylen, "%.200s: %s", r->path, w);
     return rc;
 }
@@ -598,7 +772,8 @@ static FILE *open_regular(const char *path, char *why, size_t whylen)
     return NULL;
 }
 
-int rh_lammps_read(rh_sim *s, const char *path, char *why, size_t whylen)
+/* A reader on path, a regular file (open_regular); 0, RH_EIO or RH_ENOMEM. */
+static int open_reader(const char *path, ld_reader **out, char *why, size_t whylen)
 {
     FILE *f = open_regular(path, why, whylen);
     if (!f) return RH_EIO;
@@ -608,7 +783,49 @@ int rh_lammps_read(rh_sim *s, const char *path, char *why, size_t whylen)
         snprintf(why, whylen, "out of memory");
         return RH_ENOMEM;
     }
+    struct stat st;
+    r->size = fstat(fileno(f), &st) == 0 ? (long long)st.st_size : 0;
     r->f = f, r->path = path, r->why = why, r->whylen = whylen;
+    *out = r;
+    return 0;
+}
+
+int rh_lammps_atoms(const char *path, long *natoms, char *why, size_t whylen)
+{
+    ld_reader *r = NULL;
+    int orc = open_reader(path, &r, why, whylen);
+    if (orc < 0) return orc;
+    ld_header h;
+    memset(&h, 0, sizeof h);
+    int rc = read_header(r, &h);
+    if (rc >= 0 && !h.have_atoms) {
+        snprintf(why, whylen, "%.200s: header lacks the 'atoms' line before the first section",
+                 path);
+        rc = RH_EINVAL;
+    }
+    const rh_param_desc *d = rh_params_find("n");
+    if (rc >= 0 && !(h.natoms >= (long long)d->min && h.natoms <= (long long)d->max)) {
+        snprintf(why, whylen, "%.200s holds %lld atoms: rheod takes %g to %g", path, h.natoms,
+                 d->min, d->max);
+        rc = RH_ERANGE;
+    }
+    if (rc >= 0 && r->size > 0 && h.natoms > r->size / LD_MIN_ATOM_LINE) {
+        snprintf(why, whylen, "%.200s: %lld atoms cannot fit in a file of %lld bytes (truncated?)",
+                 path, h.natoms, r->size);
+        rc = RH_EIO;
+    }
+    if (rc >= 0) *natoms = (long)h.natoms;
+    fclose(r->f);
+    free(r);
+    return rc < 0 ? rc : 0;
+}
+
+int rh_lammps_read(rh_sim *s, const char *path, char *why, size_t whylen)
+{
+    ld_reader *r = NULL;
+    int orc = open_reader(path, &r, why, whylen);
+    if (orc < 0) return orc;
+    FILE *f = r->f;
     ld_arrays a;
     memset(&a, 0, sizeof a);
     int rc = read_file(s, r, &a);

@@ -208,10 +208,24 @@ int rh_sim_set_configuration(rh_sim *s, double L, const double *x, const double 
                              const double *rad, const double *vx, const double *vy,
                              const double *w, char *why, size_t whylen)
 {
+    return rh_sim_set_configuration_le(s, L, 0.0, x, y, rad, vx, vy, w, why, whylen);
+}
+
+int rh_sim_set_configuration_le(rh_sim *s, double L, double offset, const double *x,
+                                const double *y, const double *rad, const double *vx,
+                                const double *vy, const double *w, char *why, size_t whylen)
+{
     int rc = rh_config_check(&s->p, s->n, L, x, y, rad, vx, vy, w, 0, NULL, why, whylen);
     if (rc < 0) return rc;
+    if (!isfinite(offset)) {
+        snprintf(why, whylen, "image offset %g is not finite", offset);
+        return RH_EINVAL;
+    }
+    /* into [0, L), the range the integrator keeps it in (a tilt of L is no tilt) */
+    offset -= L * floor(offset / L);
+    if (!(offset >= 0.0 && offset < L)) offset = 0.0;
     s->L = L;
-    s->offset = 0.0;
+    s->offset = offset;
     s->step = 0;
     s->time = s->time_c = s->strain = s->strain_c = 0.0;
     double area = 0;
@@ -224,7 +238,9 @@ int rh_sim_set_configuration(rh_sim *s, double L, const double *x, const double 
         s->vy[i] = vy ? vy[i] : 0.0;
         s->w[i] = w ? w[i] : 0.0;
         double g = s->gdot;
-        s->gdot = 0.0; /* plain periodic wrap of the given positions */
+        /* the given positions wrapped through the images at the given offset (x by the
+         * offset across y); the velocities are taken as given */
+        s->gdot = 0.0;
         wrap(s, i);
         s->gdot = g;
     }

@@ -97,6 +97,15 @@ int rh_sim_prepared(const rh_sim *s);
 int rh_sim_set_configuration(rh_sim *s, double L, const double *x, const double *y,
                              const double *rad, const double *vx, const double *vy,
                              const double *w, char *why, size_t whylen);
+/* The same in a sheared box: the image of the box above is shifted by +offset in x (a
+ * LAMMPS tilt xy; any finite value, reduced modulo L into [0, L), the range the integrator
+ * keeps it in).  Positions outside [0, L) in y come in through the Lees-Edwards boundary
+ * (x moved by the offset); velocities are taken as given (lab frame).  Time, strain and
+ * step restart at zero, springs at zero; the forces are evaluated as at a setup.
+ * RH_EINVAL for a non-finite offset. */
+int rh_sim_set_configuration_le(rh_sim *s, double L, double offset, const double *x,
+                                const double *y, const double *rad, const double *vx,
+                                const double *vy, const double *w, char *why, size_t whylen);
 
 /* Whether a configuration of n disks in a box of side L is one every command accepts, the
  * one check of every way a configuration enters (import, load, and what prepare and set-phi

@@ -201,7 +201,10 @@ static void test_round_trip(void)
     /* a wrong atom count and wrong masses are refused, with what to do */
     rh_sim *c = new_sim(NTEST / 2, NULL);
     rc = rh_lammps_read(c, path_of("a.data"), why, sizeof why);
-    CHECK(rc == RH_EINVAL && strstr(why, "set n=200"), "atom count mismatch: RH_EINVAL, 'set n=200 first'");
+    CHECK(rc == RH_EINVAL && strstr(why, "holds 200 atoms"), "atom count mismatch: RH_EINVAL, 'holds 200 atoms'");
+    long nat = 0;
+    CHECK(rh_lammps_atoms(path_of("a.data"), &nat, why, sizeof why) == 0 && nat == NTEST,
+          "rh_lammps_atoms: N from the header");
     rh_sim_free(c);
     c = new_sim(NTEST, "sphere");
     rc = rh_lammps_read(c, path_of("a.data"), why, sizeof why);
@@ -255,15 +258,12 @@ static void test_round_trip(void)
     CHECK(inside, "sheared sample: atoms written inside the tilted box");
     free(fa);
     c = new_sim(NTEST, NULL);
-    snap_t s0, s1;
-    rc = rh_sim_prepare(c, why, sizeof why);
-    snap(c, &s0);
+    rh_sim_set_rate(c, 0.05, why, sizeof why);
     rc = rh_lammps_read(c, path_of("t.data"), why, sizeof why);
-    snap(c, &s1);
-    CHECK(rc == RH_EINVAL && strstr(why, "tilt"), "a tilted box is refused (the offset cannot be taken over)");
-    CHECK(snap_same(&s0, &s1), "and the sample is unchanged");
-    snap_free(&s0);
-    snap_free(&s1);
+    rh_view cv;
+    rh_sim_view(c, &cv);
+    CHECK(rc == 0 && fabs(cv.offset - v.offset) <= 1e-12 * v.L && cv.offset >= 0 && cv.offset < cv.L,
+          "a tilted box is read: the offset is the tilt, back in [0, L)");
     rh_sim_free(c);
 
     /* an unprepared sample has nothing to write; an unwritable path is an I/O error */
@@ -336,7 +336,10 @@ static void test_refusals(void)
         {"-0.5 0.5 zlo zhi", "0.5 1.5 zlo zhi", "a z slab that misses z = 0", RH_EINVAL},
         {"-0.5 0.5 zlo zhi", "", "no z bounds", RH_EINVAL},
         {" 0 0 xy xz yz", " 0.25 0 xy xz yz", "an xz tilt", RH_EINVAL},
-        {"0 0 0 xy xz yz", "1.5 0 0 xy xz yz", "an xy tilt", RH_EINVAL},
+        {"0 0 0 xy xz yz", "1.5 0 0 xy xz yz", "an xy tilt (a sheared box, read)", 0},
+        {"0 0 0 xy xz yz", "-1e5 0 0 xy xz yz", "an xy tilt of thousands of box lengths", RH_EINVAL},
+        {"0 0 0 xy xz yz", "0 0 1 xy xz yz", "a yz tilt", RH_EINVAL},
+        {"200 atoms", "200000000 atoms", "more atoms than the file can hold", RH_EIO},
         {"0 0 0 xy xz yz", "", "no tilt line (orthogonal box, accepted)", 0},
         {"ylo yhi", "ylo yhi\n", "a blank line in the header (accepted)", 0},
         {"\n1 1 1 1.5 ", "\n1 1 -1 1.5 ", "a negative diameter", RH_EINVAL},
@@ -583,6 +586,83 @@ static void test_lammps_written(void)
     rh_sim_free(b);
 }
 
+/* A sheared state goes out and comes back: the offset from the tilt, the positions, and the
+ * stress of the next steps as the original's.  mu = 0: a data file holds no tangential
+ * springs, with friction the import restarts them at zero and the stress dips. */
+static void test_sheared(void)
+{
+    char why[256];
+    rh_sim *a = new_sim(NTEST, NULL), *b = new_sim(NTEST, NULL), *z = new_sim(NTEST, NULL);
+    int rc = a && b && z ? 0 : -1;
+    rh_sim *all[3] = {a, b, z};
+    for (int k = 0; k < 3 && rc == 0; k++) {
+        rc = rh_sim_set_param(all[k], "mu", "0", why, sizeof why);
+        rc = rc ? rc : rh_sim_set_rate(all[k], 0.02, why, sizeof why);
+    }
+    rc = rc ? rc : rh_sim_prepare(a, why, sizeof why);
+    for (int k = 0; rc == 0 && k < 1500; k++) rc = rh_sim_step(a); /* strain 0.3: offset > L/4 */
+    rc = rc ? rc : rh_lammps_write(a, path_of("sh.data"), why, sizeof why);
+    rc = rc ? rc : rh_lammps_read(b, path_of("sh.data"), why, sizeof why);
+    CHECK(rc == 0, "sheared state: export and import");
+    if (rc != 0) {
+        printf("     %s\n", why);
+        for (int k = 0; k < 3; k++) rh_sim_free(all[k]);
+        return;
+    }
+    snap_t sa, sb;
+    snap(a, &sa);
+    snap(b, &sb);
+    double dpos = 0, dvel = 0;
+    for (long t = 0; t < sa.n; t++) {
+        double dx = fabs(sa.x[t] - sb.x[t]);
+        if (dx > 0.5 * sa.L) dx = sa.L - dx; /* the same point an image apart in x */
+        dpos = fmax(dpos, fmax(dx, fabs(sa.y[t] - sb.y[t])));
+        dvel = fmax(dvel, fmax(fabs(sa.vx[t] - sb.vx[t]), fabs(sa.w[t] - sb.w[t])));
+        dvel = fmax(dvel, fabs(sa.vy[t] - sb.vy[t]));
+    }
+    printf("     offset %.17g -> %.17g (L %.6g), max |dr| %.3g, max |dv| %.3g\n", sa.offset,
+           sb.offset, sa.L, dpos, dvel);
+    CHECK(sa.offset > 0.1 * sa.L && fabs(sa.offset - sb.offset) <= 1e-12 * sa.L,
+          "sheared state: the offset comes back (to 1e-12 L)");
+    CHECK(dpos <= 1e-12 * sa.L && dvel == 0.0, "sheared state: positions to 1e-12 L, velocities exact");
+    /* the same configuration at zero offset: what import did before, a jump in the stress */
+    {
+        rh_view v;
+        rh_sim_view(b, &v);
+        double *r = calloc((size_t)v.n, sizeof *r), *x = calloc((size_t)v.n, sizeof *x);
+        double *y = calloc((size_t)v.n, sizeof *y), *vx = calloc((size_t)v.n, sizeof *vx);
+        double *vy = calloc((size_t)v.n, sizeof *vy), *w = calloc((size_t)v.n, sizeof *w);
+        for (long i = 0; r && x && y && vx && vy && w && i < v.n; i++)
+            r[i] = v.rad[i], x[i] = v.x[i], y[i] = v.y[i], vx[i] = v.vx[i], vy[i] = v.vy[i],
+            w[i] = v.w[i];
+        rc = rh_sim_set_configuration(z, v.L, x, y, r, vx, vy, w, why, sizeof why);
+        free(r), free(x), free(y), free(vx), free(vy), free(w);
+    }
+    /* the next steps: the original goes on with its forces of the last step (dashpots at the
+     * predicted velocity), the import starts from a setup at v(t): they part by O(dt) in the
+     * first kick of the dashpots (measured: 2e-9 of the stress scale over 50 steps, N=200,
+     * gdot=0.02), far below the stress itself */
+    double worst = 0, scale = 0, zworst = 0;
+    for (int k = 0; k < 50 && rc == 0; k++) {
+        rc = rh_sim_step(a);
+        rc = rc ? rc : rh_sim_step(b);
+        if (rc == 0 && rh_sim_step(z) < 0) zworst = INFINITY;
+        if (rc) break;
+        const rh_obs *oa = rh_sim_obs(a), *ob = rh_sim_obs(b), *oz = rh_sim_obs(z);
+        scale = fmax(scale, fmax(fabs(oa->sxy), fabs(oa->p)));
+        worst = fmax(worst, fmax(fabs(oa->sxy - ob->sxy), fabs(oa->p - ob->p)));
+        zworst = fmax(zworst, fabs(oa->p - oz->p));
+    }
+    printf("     next 50 steps: max |d sxy|, |d p| %.3g of a stress scale %.3g; at zero offset %.3g\n",
+           worst, scale, zworst);
+    CHECK(rc == 0 && scale > 0 && worst <= 1e-6 * scale,
+          "sheared state: the next 50 steps' stress as the original's (to 1e-6 of its scale)");
+    CHECK(zworst > 1e-2 * scale, "control: the same file at zero offset jumps (the test can fail)");
+    snap_free(&sa);
+    snap_free(&sb);
+    for (int k = 0; k < 3; k++) rh_sim_free(all[k]);
+}
+
 int main(void)
 {
     snprintf(dir, sizeof dir, "/tmp/test_lammps_data.XXXXXX");
@@ -593,6 +673,7 @@ int main(void)
     test_round_trip();
     test_refusals();
     test_lammps_written();
+    test_sheared();
     char cmd[300];
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
     if (system(cmd) != 0) printf("note: could not remove %s\n", dir);
