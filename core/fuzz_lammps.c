@@ -4,8 +4,13 @@
  * and undefined behaviour it checks what the daemon relies on:
  *   - a refusal always says why, and leaves the sample unprepared (as it was);
  *   - an accepted configuration is one every command accepts (rh_config_check on the
- *     wrapped state: finite, in the box, phi in its range), and writing it out and reading
- *     it back gives the same configuration bit for bit. */
+ *     wrapped state: finite, in the box, phi in its range, the offset in [0, L)), and
+ *     writing it out and reading it back gives the same configuration: velocities and radii
+ *     bit for bit, the offset and the positions to a few ulp of L (a sheared box's tilt is
+ *     written in [-L/2, L/2) and its atoms inside the parallelogram, an image away in x);
+ *   - rh_lammps_atoms agrees with an accepted file's N and never fails where the read
+ *     succeeds. */
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -60,6 +65,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         return 0;
     }
     REQUIRE(rh_sim_prepared(s));
+    long natoms = -1;
+    REQUIRE(rh_lammps_atoms(in_path, &natoms, why, sizeof why) == 0 && natoms == s->n);
+    REQUIRE(s->offset >= 0.0 && s->offset < s->L);
     char w[256];
     REQUIRE(rh_config_check(&s->p, s->n, s->L, s->x, s->y, s->rad, s->vx, s->vy, s->w, 1, NULL, w,
                             sizeof w) == 0);
@@ -70,12 +78,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (rc != 0) fprintf(stderr, "re-reading what was written: %s\n", why);
     REQUIRE(rc == 0);
     REQUIRE(t->L == s->L);
+    const double ulp = nextafter(s->L, INFINITY) - s->L;
+    double doff = fabs(t->offset - s->offset);
+    if (doff > 0.5 * s->L) doff = s->L - doff; /* 0 and just below L are one offset */
+    REQUIRE(doff <= 4.0 * ulp);
     long slot_of[12]; /* the disks by tag: a neighbour-list build reorders the slots */
     for (long k = 0; k < t->n; k++)
         slot_of[t->tag[k]] = k;
     for (long i = 0; i < s->n; i++) {
         long j = slot_of[s->tag[i]];
-        REQUIRE(t->x[j] == s->x[i] && t->y[j] == s->y[i] && t->rad[j] == s->rad[i]);
+        double dx = fabs(t->x[j] - s->x[i]);
+        if (dx > 0.5 * s->L) dx = s->L - dx; /* the same point an image apart */
+        REQUIRE(dx <= 4.0 * ulp && t->y[j] == s->y[i] && t->rad[j] == s->rad[i]);
         REQUIRE(t->vx[j] == s->vx[i] && t->vy[j] == s->vy[i] && t->w[j] == s->w[i]);
     }
     unlink(out_path);

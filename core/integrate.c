@@ -363,12 +363,15 @@ int rh_integrate_step(rh_sim *s)
     const long n = s->n;
     const double dt = p->dt, L = s->L, gdot = s->gdot;
 
-    /* the box at t+dt */
+    /* the box at t+dt; lees=lammps keeps the offset of t for this step's wrap and forces
+     * and advances it after them, as LAMMPS's fix deform does at end_of_step
+     * (docs/validation.md, convention 1) */
     double off = s->offset + gdot * dt * L;
     if (off >= L) off -= L;
     if (off < 0.0) off += L;
     if (off >= L || off < 0.0) off = fmod(fmod(off, L) + L, L); /* huge rates only */
-    s->offset = off;
+    const int lag = p->lees == RH_LEES_LAMMPS;
+    if (!lag) s->offset = off;
     kahan_add(&s->strain, &s->strain_c, gdot * dt);
     kahan_add(&s->time, &s->time_c, dt);
     s->step++;
@@ -406,6 +409,7 @@ int rh_integrate_step(rh_sim *s)
         balance(&s->nl);
     }
     rh_contact_finish(s, acc, np);
+    if (lag) s->offset = off; /* nothing after the forces reads it */
 
     /* drag, second half kick, and the kinetic observables */
     kin_t k = kn[0];

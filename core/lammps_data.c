@@ -164,13 +164,8 @@ static void differ(char *list, size_t len, const char *name)
     snprintf(list + used, len - used, "%s%s", used ? "," : "", name);
 }
 
-int rh_lammps_write_input(const rh_sim *s, const char *path, const char *data, char *differs,
-                          size_t dlen, char *why, size_t whylen)
+int rh_lammps_input_name_ok(const char *data, char *why, size_t whylen)
 {
-    if (!rh_sim_prepared(s)) {
-        snprintf(why, whylen, "no configuration to write: prepare the sample first");
-        return RH_ESTATE;
-    }
     for (const char *c = data; *c; c++)
         if (*c <= ' ' || *c == '#' || *c == '$' || *c == '"' || *c == '\'' || *c > '~') {
             snprintf(why, whylen,
@@ -179,6 +174,18 @@ int rh_lammps_write_input(const rh_sim *s, const char *path, const char *data, c
                      data);
             return RH_EINVAL;
         }
+    return 0;
+}
+
+int rh_lammps_write_input(const rh_sim *s, const char *path, const char *data, char *differs,
+                          size_t dlen, char *why, size_t whylen)
+{
+    if (!rh_sim_prepared(s)) {
+        snprintf(why, whylen, "no configuration to write: prepare the sample first");
+        return RH_ESTATE;
+    }
+    int rc = rh_lammps_input_name_ok(data, why, whylen);
+    if (rc < 0) return rc;
     const rh_params *p = rh_sim_params(s);
     rh_view v;
     rh_sim_view(s, &v);
@@ -206,7 +213,7 @@ int rh_lammps_write_input(const rh_sim *s, const char *path, const char *data, c
 
     char *tmp = NULL;
     FILE *f = NULL;
-    int rc = open_tmp(path, &tmp, &f, why, whylen);
+    rc = open_tmp(path, &tmp, &f, why, whylen);
     if (rc < 0) return rc;
     const rh_obs *o = rh_sim_obs(s);
     fprintf(f,

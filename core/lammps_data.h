@@ -86,5 +86,8 @@ long rh_lammps_springs(const rh_sim *s);
  * cannot be written. */
 int rh_lammps_write_input(const rh_sim *s, const char *path, const char *data, char *differs,
                           size_t dlen, char *why, size_t whylen);
+/* Whether data may stand unquoted in an input (the check rh_lammps_write_input makes):
+ * 0, or RH_EINVAL with why. */
+int rh_lammps_input_name_ok(const char *data, char *why, size_t whylen);
 
 #endif

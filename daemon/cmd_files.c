@@ -6,8 +6,10 @@
  *   save FILE            checkpoint of the sample, its statistics, the switching detector
  *                        and the session's log
  *   load FILE            a new sample from a checkpoint; on failure the running one stays
- *   export-lammps FILE   the configuration as a LAMMPS data file
- *   import-lammps FILE   a configuration from a LAMMPS data file (same N)
+ *   export-lammps FILE [input=FILE2]   the configuration as a LAMMPS data file (and an
+ *                        input script that runs rheod's model on it)
+ *   import-lammps FILE   a configuration from a LAMMPS data file (N and the shear offset
+ *                        from the file)
  *
  * Every FILE goes through rh_datadir_resolve first (err forbidden ... when the name breaks
  * the rules).  The recorder and the session's command log live here, one per process (the
@@ -39,6 +41,7 @@
 #define CKPT_BYTES_PER_DISK 180
 #define CKPT_BYTES_FIXED    (128 * 1024)
 #define LMP_BYTES_PER_DISK  100
+#define LMP_INPUT_BYTES     4096 /* the input script export-lammps input= writes */
 #define REC_BYTES_START     (64 * 1024)
 #define QUOTA_CHECK_NS      (500 * 1000 * 1000ULL)
 
@@ -464,19 +467,70 @@ int rhd_cmd_load(rhd_call *c)
 
 /* ---- LAMMPS ---- */
 
+/* The name of the file at `to` as seen from the folder of the file at `from` (both
+ * resolved paths below the data directory): "../" for each folder of from's not shared,
+ * then the rest of to.  0, or -1 when it does not fit. */
+static int relative_name(const char *from, const char *to, char *out, size_t len)
+{
+    size_t common = 0; /* length of the shared folders, up to and with a '/' */
+    for (size_t i = 0; from[i] && from[i] == to[i]; i++)
+        if (from[i] == '/') common = i + 1;
+    size_t o = 0;
+    for (const char *p = from + common; *p; p++)
+        if (*p == '/') {
+            if (o + 3 >= len) return -1;
+            memcpy(out + o, "../", 3);
+            o += 3;
+        }
+    int m = snprintf(out + o, len - o, "%s", to + common);
+    return m < 0 || (size_t)m >= len - o ? -1 : 0;
+}
+
 int rhd_cmd_export_lammps(rhd_call *c)
 {
     const char *name = c->req->argv[0];
-    char path[4096];
+    const char *input = proto_get(c->req, "input");
+    char path[4096], ipath[4096];
     int rc = resolve(c, name, path, sizeof path);
     if (rc < 0) return rc;
+    if (input) {
+        if ((rc = resolve(c, input, ipath, sizeof ipath)) < 0) return rc;
+        if (strcmp(ipath, path) == 0) {
+            snprintf(c->why, sizeof c->why, "input=%.200s names the data file itself", input);
+            return RH_EINVAL;
+        }
+    }
     long long need = (long long)LMP_BYTES_PER_DISK * rh_sim_params(c->e->sim)->n + 4096;
-    if ((rc = quota_check(c, need, "the data file")) < 0) return rc;
+    if (input) need += LMP_INPUT_BYTES;
+    if ((rc = quota_check(c, need, input ? "the data file and its input" : "the data file")) < 0)
+        return rc;
+    /* the input's name for the data file checked before anything is written; the data file
+     * first, then the input (a failed input leaves the data file, never an input without it) */
+    char differs[128] = "", rel[4096];
+    if (input) {
+        if (relative_name(ipath, path, rel, sizeof rel) < 0) {
+            snprintf(c->why, sizeof c->why, "name too long");
+            return RH_EINVAL;
+        }
+        if ((rc = rh_lammps_input_name_ok(rel, c->why, sizeof c->why)) < 0) return rc;
+    }
     if ((rc = rh_lammps_write(c->e->sim, path, c->why, sizeof c->why)) < 0)
         return unpath(c, rc, path, name);
+    if (input && (rc = rh_lammps_write_input(c->e->sim, ipath, rel, differs, sizeof differs,
+                                             c->why, sizeof c->why)) < 0)
+        return unpath(c, rc, ipath, input);
     if (files.rec) files.rec_others = data_usage(c->e, files.rec_path);
+    /* the tangential springs do not fit a data file: said in the reply, every time */
+    long springs = rh_lammps_springs(c->e->sim);
+    rh_view v;
+    rh_sim_view(c->e->sim, &v);
     proto_ok_begin(c->out);
     proto_kv_str(c->out, "file", name);
+    if (input) proto_kv_str(c->out, "input", input);
+    proto_kv_double(c->out, "offset", v.offset);
+    proto_kv_str(c->out, "springs", springs > 0 ? "dropped" : "none");
+    proto_kv_long(c->out, "nsprings", springs);
+    if (input) proto_kv_str(c->out, "lammps_differs", differs[0] ? differs : "none");
     return rhd_ok_end(c);
 }
 
@@ -487,8 +541,36 @@ int rhd_cmd_import_lammps(rhd_call *c)
     char path[4096];
     int rc = resolve(c, name, path, sizeof path);
     if (rc < 0) return rc;
-    if ((rc = rh_lammps_read(e->sim, path, c->why, sizeof c->why)) < 0)
+    /* N comes from the file: a sample of another size is made for it (the parameters and
+     * the rate carried over, as set-n does) and replaces the running one only when the
+     * whole file was taken; a set-n before is overridden */
+    long natoms = 0;
+    if ((rc = rh_lammps_atoms(path, &natoms, c->why, sizeof c->why)) < 0)
         return unpath(c, rc, path, name);
+    const long n_before = rh_sim_params(e->sim)->n;
+    int resized = natoms != n_before;
+    if (resized) {
+        if ((rc = rhd_check_max_n(c, natoms)) < 0) return rc;
+        rh_params np = *rh_sim_params(e->sim);
+        np.n = natoms;
+        if ((rc = rh_params_check(&np, c->why, sizeof c->why)) < 0) return rc;
+        rh_sim *fresh = NULL;
+        if ((rc = rh_sim_new(&fresh, &np, c->why, sizeof c->why)) < 0) return rc;
+        rh_view ov;
+        rh_sim_view(e->sim, &ov);
+        char why[128];
+        rh_sim_set_rate(fresh, ov.gdot, why, sizeof why);
+        int threads = rh_sim_set_threads(fresh, e->cfg->threads);
+        if ((rc = rh_lammps_read(fresh, path, c->why, sizeof c->why)) < 0) {
+            rh_sim_free(fresh);
+            return unpath(c, rc, path, name);
+        }
+        e->threads = threads;
+        rh_sim_free(e->sim);
+        e->sim = fresh;
+    } else if ((rc = rh_lammps_read(e->sim, path, c->why, sizeof c->why)) < 0) {
+        return unpath(c, rc, path, name);
+    }
     /* a new configuration at step 0: like prepare */
     int recording = files.rec != NULL;
     stop_recording(e, "import-lammps", NULL, 0, NULL);
@@ -500,6 +582,9 @@ int rhd_cmd_import_lammps(rhd_call *c)
     proto_kv_long(c->out, "n", v.n);
     proto_kv_double(c->out, "L", v.L);
     proto_kv_double(c->out, "phi", rh_sim_params(e->sim)->phi);
+    proto_kv_double(c->out, "offset", v.offset);
+    proto_kv_double(c->out, "gdot", v.gdot);
+    proto_kv_long(c->out, "n_before", n_before);
     proto_kv_long(c->out, "stopped", stopped);
     proto_kv_long(c->out, "record_stopped", recording);
     return rhd_ok_end(c);

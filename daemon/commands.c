@@ -19,6 +19,7 @@ static const char *const k_corr[] = {"every", "bins", "width", NULL};
 static const char *const k_getcorr[] = {"xmin", NULL};
 static const char *const k_stress[] = {"strain", "steps", "time", "tau", "gamma", "max", NULL};
 static const char *const k_osc[] = {"amplitude", "freq", "cycles", "skip", NULL};
+static const char *const k_export[] = {"input", NULL};
 static const char *const k_switch[] = {"low", "high", "on", "smooth", "window", NULL};
 
 /* clang-format off */
@@ -80,10 +81,11 @@ static const rhd_cmd table[] = {
      "write a checkpoint of the sample, its programme, statistics and switch detector"},
     {"load", 1, 1, NULL, 0, rhd_cmd_load, "FILE",
      "replace the sample by a checkpoint's (the running one stays if that fails)"},
-    {"export-lammps", 1, 1, NULL, RHD_CMD_SAMPLE, rhd_cmd_export_lammps, "FILE",
-     "write the configuration as a LAMMPS data file"},
+    {"export-lammps", 1, 1, k_export, RHD_CMD_SAMPLE, rhd_cmd_export_lammps,
+     "FILE [input=FILE2]",
+     "write the configuration as a LAMMPS data file (and a LAMMPS input for rheod's model)"},
     {"import-lammps", 1, 1, NULL, 0, rhd_cmd_import_lammps, "FILE",
-     "take the configuration from a LAMMPS data file (same N)"},
+     "take the configuration, N and the shear offset from a LAMMPS data file"},
     /* stress control, oscillation, switching (cmd_stress.c) */
     {"set-stress", 1, 1, k_stress, RHD_CMD_SAMPLE, rhd_cmd_set_stress,
      "SIGMA [strain=S|steps=K|time=T] [tau=T] [gamma=G] [max=R]",

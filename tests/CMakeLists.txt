@@ -26,3 +26,8 @@ if(TEST test_slurm)
 endif()
 # needs a tmpfs mounted in a user namespace (unshare -rm); says so and exits 77 without one
 set_tests_properties(test_daemon_full_disk PROPERTIES SKIP_RETURN_CODE 77)
+# test_lammps_lmp runs Debian's lmp (package lammps; installed with apt-get as root when
+# missing): without it, it says so and exits 77
+if(TEST test_lammps_lmp)
+  set_tests_properties(test_lammps_lmp PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+endif()
