@@ -103,6 +103,26 @@ cmp=$(paste "$DL_TMP/a.txt" "$DL_TMP/b.txt" | awk '
 dl_note "next $STEPS steps: max |d sxy|, |d p| and the stress scale: $cmp"
 dl_check "the next $STEPS steps' stress as the original's (to 1e-4 of its scale: $cmp)" \
     awk -v c="$cmp" 'BEGIN { split(c, v, " "); exit !(c != "none" && v[1] <= 1e-4 * v[2]) }'
+# a data file name an input cannot hold unquoted: refused before anything is written
+dl_cmd b 'export-lammps a$b.data input=x.in'
+dl_check "export-lammps with input= and a '\$' in the data file's name: err bad-argument" \
+    dl_prefix "$DL_REPLY" "err bad-argument "
+dl_check "and neither file written" test ! -e "$DL_TMP/data/a\$b.data" -a ! -e "$DL_TMP/data/x.in"
+dl_cmd b "export-lammps same.data input=same.data"
+dl_check "input= naming the data file itself: err bad-argument" dl_prefix "$DL_REPLY" "err bad-argument "
 dl_close b
+dl_stop
+
+# ---- --max-n bounds the N a file brings ----
+dl_check "daemon C starts with --max-n 100" dl_start --max-n 100 || dl_finish
+dl_open c
+dl_cmd c "status"
+n_c=$(kv n)
+dl_cmd c "import-lammps sh.data"
+dl_check "import-lammps of 200 disks under --max-n 100: err out-of-range" \
+    dl_prefix "$DL_REPLY" "err out-of-range "
+dl_cmd c "status"
+dl_check "and the sample is as it was (n=$n_c, empty)" dl_prefix "$DL_REPLY" "ok state=empty n=$n_c "
+dl_close c
 dl_stop
 dl_finish
