@@ -286,14 +286,15 @@ int rh_lammps_write_input(const rh_sim *s, const char *path, const char *data, c
             "fix flat all enforce2d\n"
             "# stress as rheod's: velocities relative to the affine flow, sigma_xy = -P_xy,\n"
             "# p = (P_xx + P_yy)/2 over L^2\n"
-            "compute tdef all temp/deform\n"
+            "compute tdef all %s\n"
             "compute P all pressure tdef\n"
             "variable sxy equal -c_P[4]\n"
             "variable p equal 0.5*(c_P[1]+c_P[2])\n"
             "thermo_style custom step v_sxy v_p c_P[1] c_P[2] c_P[4]\n"
             "thermo_modify format float %%.17g norm no\n"
             "thermo ${every}\n"
-            "run ${nsteps}\n");
+            "run ${nsteps}\n",
+            v.gdot != 0.0 ? "temp/deform" : "temp");
     return close_tmp(f, tmp, path, why, whylen);
 }
 
