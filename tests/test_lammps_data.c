@@ -658,6 +658,29 @@ static void test_sheared(void)
     CHECK(rc == 0 && scale > 0 && worst <= 1e-6 * scale,
           "sheared state: the next 50 steps' stress as the original's (to 1e-6 of its scale)");
     CHECK(zworst > 1e-2 * scale, "control: the same file at zero offset jumps (the test can fail)");
+    /* lees=lammps: the step's forces see the offset of t (fix deform moves the tilt at the
+     * end of the step), lees=now that of t+dt; both end the step at the offset of t+dt */
+    rh_sim *now = new_sim(NTEST, NULL), *lag = new_sim(NTEST, NULL);
+    rc = now && lag ? 0 : -1;
+    rh_sim *two[2] = {now, lag};
+    for (int k = 0; k < 2 && rc == 0; k++) {
+        rc = rh_sim_set_param(two[k], "mu", "0", why, sizeof why);
+        rc = rc ? rc : rh_sim_set_param(two[k], "lees", k ? "lammps" : "now", why, sizeof why);
+        rc = rc ? rc : rh_sim_set_rate(two[k], 0.02, why, sizeof why);
+        rc = rc ? rc : rh_lammps_read(two[k], path_of("sh.data"), why, sizeof why);
+        rc = rc ? rc : rh_sim_step(two[k]);
+    }
+    if (rc == 0) {
+        const rh_obs *on = rh_sim_obs(now), *ol = rh_sim_obs(lag);
+        printf("     one step from the file: sxy %.17g (lees=now) %.17g (lees=lammps)\n", on->sxy,
+               ol->sxy);
+        CHECK(on->offset == ol->offset && fabs(on->sxy - ol->sxy) > 1e-3 * fabs(on->sxy),
+              "lees=lammps: the same offset after the step, another stress (the lagged images)");
+    } else {
+        CHECK(0, "lees=now and lees=lammps samples from the file");
+    }
+    rh_sim_free(now);
+    rh_sim_free(lag);
     snap_free(&sa);
     snap_free(&sb);
     for (int k = 0; k < 3; k++) rh_sim_free(all[k]);
