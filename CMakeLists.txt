@@ -65,3 +65,5 @@ endif()
 if(EXISTS ${PROJECT_SOURCE_DIR}/validate/CMakeLists.txt)
   add_subdirectory(validate)
 endif()
+# installation (docs/install.md): last, it names the targets of the folders above
+add_subdirectory(dist)

@@ -52,7 +52,7 @@ COLS="id phi rate n seed skip measure L sigma sigma_err p p_err eta eta_err mu_e
 # rheod-series beside the rheod in use ($RHEOD), else on PATH, else this tree's build
 SERIES_TOOL=
 for c in "${RHEOD:+$(dirname "$RHEOD")/rheod-series}" "$(command -v rheod-series 2> /dev/null || true)" \
-    "$CAMPAIGN_SRC_DIR/build/bin/rheod-series"; do
+    "$CAMPAIGN_BIN_DIR/rheod-series"; do
     if [ -n "$c" ] && [ -x "$c" ]; then SERIES_TOOL=$c; break; fi
 done
 ndone=0

@@ -30,7 +30,7 @@ set -euo pipefail
 
 A=
 B=
-FIGDIR=$CAMPAIGN_SRC_DIR/docs/reproduction
+FIGDIR=$CAMPAIGN_FIG_DIR
 NAME=finite-size
 PHIS=
 NSEL=

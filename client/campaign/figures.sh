@@ -30,7 +30,7 @@ set -euo pipefail
 . "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 DIR=
-FIGDIR=$CAMPAIGN_SRC_DIR/docs/reproduction
+FIGDIR=$CAMPAIGN_FIG_DIR
 PREFIX=
 CORR_PHI=
 HIST_RATE=

@@ -3,7 +3,8 @@
 #
 #   say MSG / die MSG         messages on stderr (die exits 1)
 #   find_bins [DIR]           sets RHEOD and RHEOCTL: DIR/rheod, else $RHEOD/$RHEOCTL, else
-#                             PATH, else build/bin of this source tree
+#                             (installed) the installation's bin/, else PATH, else build/bin
+#                             of this source tree
 #   expand_campaign FILE      the campaign's points on stdout, one per line:
 #                             ID<TAB>key=value ... (canonical order, see below); dies with
 #                             FILE:LINE: on a malformed line
@@ -17,6 +18,21 @@ export LC_ALL=C
 
 CAMPAIGN_LIB_DIR=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 CAMPAIGN_SRC_DIR=$(cd "$CAMPAIGN_LIB_DIR/../.." && pwd)
+# Where the binaries are, where run-campaign.sh puts a campaign (OUT) and figures.sh and
+# compare.sh their figures: in a source tree its build/bin, out/ and docs/reproduction.
+# Installed (cmake --install, docs/install.md), installed.sh beside this file names the
+# installation's bin/ (RHEOD_INSTALLED_BINDIR), and the results go under the current
+# directory (out/, figures/): the installation is no place to write.
+CAMPAIGN_BIN_DIR=$CAMPAIGN_SRC_DIR/build/bin
+CAMPAIGN_OUT_DIR=$CAMPAIGN_SRC_DIR/out
+CAMPAIGN_FIG_DIR=$CAMPAIGN_SRC_DIR/docs/reproduction
+RHEOD_INSTALLED_BINDIR=
+if [ -f "$CAMPAIGN_LIB_DIR/installed.sh" ]; then
+    . "$CAMPAIGN_LIB_DIR/installed.sh"
+    CAMPAIGN_BIN_DIR=$RHEOD_INSTALLED_BINDIR
+    CAMPAIGN_OUT_DIR=$PWD/out
+    CAMPAIGN_FIG_DIR=$PWD/figures
+fi
 
 say() { printf '%s: %s\n' "${0##*/}" "$*" >&2; }
 die() {
@@ -31,9 +47,13 @@ find_bins() {
         RHEOD=$dir/rheod
         RHEOCTL=$dir/rheoctl
     else
+        if [ -n "$RHEOD_INSTALLED_BINDIR" ]; then
+            [ -n "${RHEOD:-}" ] || { [ -x "$CAMPAIGN_BIN_DIR/rheod" ] && RHEOD=$CAMPAIGN_BIN_DIR/rheod; }
+            [ -n "${RHEOCTL:-}" ] || { [ -x "$CAMPAIGN_BIN_DIR/rheoctl" ] && RHEOCTL=$CAMPAIGN_BIN_DIR/rheoctl; }
+        fi
         RHEOD=${RHEOD:-$(command -v rheod 2> /dev/null || true)}
         RHEOCTL=${RHEOCTL:-$(command -v rheoctl 2> /dev/null || true)}
-        cand=$CAMPAIGN_SRC_DIR/build/bin
+        cand=$CAMPAIGN_BIN_DIR
         [ -n "$RHEOD" ] || { [ -x "$cand/rheod" ] && RHEOD=$cand/rheod; }
         [ -n "$RHEOCTL" ] || { [ -x "$cand/rheoctl" ] && RHEOCTL=$cand/rheoctl; }
     fi
@@ -155,9 +175,10 @@ expand_campaign() {
 
 # source_commit: the commit of this source tree, with -dirty when its code (anything but
 # docs/ and campaigns/, where campaigns keep their state) differs from it; for the record of
-# what made a result; "unknown" outside a git checkout
+# what made a result; "unknown" outside a git checkout; installed: the version installed
 source_commit() {
     local c
+    [ -z "$RHEOD_INSTALLED_BINDIR" ] || { echo "installed-$RHEOD_INSTALLED_VERSION"; return; }
     c=$(git -C "$CAMPAIGN_SRC_DIR" rev-parse --short=12 HEAD 2> /dev/null) || { echo unknown; return; }
     git -C "$CAMPAIGN_SRC_DIR" diff --quiet HEAD -- . ':!docs' ':!campaigns' 2> /dev/null || c=$c-dirty
     echo "$c"

@@ -74,7 +74,7 @@ case $ENGINE in parallel | local | slurm) ;; *) die "--engine: parallel, local o
 [ $DETACH = 0 ] || export RHEOD_SLURM_DETACH=1
 [ -z "$JOBS" ] || [[ $JOBS =~ ^[1-9][0-9]*$ ]] || die "--jobs: a positive number, not $JOBS"
 NAME=$(basename "$CAMPAIGN" .txt)
-OUT=${OUT:-$CAMPAIGN_SRC_DIR/out/campaign-$NAME}
+OUT=${OUT:-$CAMPAIGN_OUT_DIR/campaign-$NAME}
 find_bins "$BIN"
 
 POINTS_TMP=$(mktemp)

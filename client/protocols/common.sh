@@ -16,9 +16,11 @@
 #   --socket PATH | --tcp HOST:PORT    where rheod is (default: $RHEOD_SOCKET)
 #   --token-file FILE                  TCP: the daemon's token (default: $RHEOD_TOKEN_FILE,
 #                                      else the socket's PATH.token; rheoctl sends it)
-#   --rheoctl PATH                     which rheoctl (default: $RHEOCTL, PATH, the build)
-# rheoctl is looked up as: --rheoctl, $RHEOCTL, `rheoctl` on PATH, then build/bin/rheoctl
-# of the source tree this script lives in.
+#   --rheoctl PATH                     which rheoctl (default: $RHEOCTL, the installation's,
+#                                      PATH, the build)
+# rheoctl is looked up as: --rheoctl, $RHEOCTL, the installation's bin/rheoctl (when these
+# scripts are installed: installed.sh beside this file names that bin/, docs/install.md),
+# `rheoctl` on PATH, then build/bin/rheoctl of the source tree this script lives in.
 
 # The script's header comment (from line 2 to `set -euo pipefail`), then exit 0.
 usage() {
@@ -74,12 +76,19 @@ find_rheoctl() {
         [ -x "$RHEOCTL" ] || die "rheoctl not found at $RHEOCTL"
         return
     fi
+    local here
+    here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+    if [ -f "$here/installed.sh" ]; then
+        . "$here/installed.sh"
+        if [ -x "$RHEOD_INSTALLED_BINDIR/rheoctl" ]; then
+            RHEOCTL=$RHEOD_INSTALLED_BINDIR/rheoctl
+            return
+        fi
+    fi
     if command -v rheoctl > /dev/null 2>&1; then
         RHEOCTL=$(command -v rheoctl)
         return
     fi
-    local here
-    here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
     for cand in "$here/../../build/bin/rheoctl" "$here/../../build-client/bin/rheoctl"; do
         if [ -x "$cand" ]; then
             RHEOCTL=$cand

@@ -1,7 +1,7 @@
 # rheoview: the live view in a browser (libmicrohttpd). It shares rheoctl's connection code
 # (../conn.c, ../reply.c). The page's files are copied next to the build's bin/ as
-# share/rheod/www, the place rheoview looks for them (../share/rheod/www beside the binary),
-# and installed there too.
+# share/rheod/www, the place rheoview looks for them in a build (../share/rheod/www beside
+# the binary), and installed to DATADIR/rheod/www, which it finds from the installed bin/.
 pkg_check_modules(MHD IMPORTED_TARGET libmicrohttpd)
 if(NOT MHD_FOUND)
   message(WARNING "libmicrohttpd not found (apt-get install libmicrohttpd-dev): rheoview is not built")
@@ -25,3 +25,12 @@ add_dependencies(rheoview rheoview_www)
 include(GNUInstallDirs)
 install(TARGETS rheoview RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY www/ DESTINATION ${CMAKE_INSTALL_DATADIR}/rheod/www)
+# The installed binary finds them relative to itself (any --prefix at install time works):
+# the path from BINDIR to DATADIR/rheod/www, or DATADIR's own when that is absolute.
+if(IS_ABSOLUTE "${CMAKE_INSTALL_DATADIR}" OR IS_ABSOLUTE "${CMAKE_INSTALL_BINDIR}")
+  set(RHEOVIEW_WWW_INSTALLED "${CMAKE_INSTALL_FULL_DATADIR}/rheod/www")
+else()
+  file(RELATIVE_PATH RHEOVIEW_WWW_INSTALLED /p/${CMAKE_INSTALL_BINDIR}
+       /p/${CMAKE_INSTALL_DATADIR}/rheod/www)
+endif()
+target_compile_definitions(rheoview PRIVATE RHEOVIEW_WWW_INSTALLED="${RHEOVIEW_WWW_INSTALLED}")

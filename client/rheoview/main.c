@@ -35,6 +35,13 @@
 #include "reply.h"
 #include "state.h"
 
+/* Where the page's files are installed, relative to the installed binary's directory (or
+ * absolute): CMake's install directories, compiled in (CMakeLists.txt); the build tree keeps
+ * them at ../share/rheod/www beside bin/. */
+#ifndef RHEOVIEW_WWW_INSTALLED
+#define RHEOVIEW_WWW_INSTALLED "../share/rheod/www"
+#endif
+
 #define RV_RECORDS_PER_S  50.0 /* records a second asked of rheod */
 #define RV_EVERY_IDLE     100  /* every= while the step rate is not known */
 #define RV_POLL_PERIOD    0.25 /* seconds between status/get-stress polls */
@@ -71,8 +78,8 @@ static void usage(FILE *f)
           "  -s, --socket PATH    rheod's Unix socket (default: $RHEOD_SOCKET)\n"
           "  -l, --listen H:P     where to serve (default " RV_DEFAULT_LISTEN "; port 0: any\n"
           "                       free one; only 127.x.x.x, localhost or [::1])\n"
-          "      --www DIR        the page's files (default: ../share/rheod/www beside the\n"
-          "                       binary)\n"
+          "      --www DIR        the page's files (default: where cmake --install put\n"
+          "                       them, " RHEOVIEW_WWW_INSTALLED " beside the binary)\n"
           "      --control        let the page pause, resume, stop, set-rate, set-stress\n"
           "  -h, --help           this text\n"
           "      --version\n"
@@ -482,7 +489,8 @@ static void run_reader(reader *r)
     }
 }
 
-/* The page's files: --www, else ../share/rheod/www beside the binary. */
+/* The page's files: --www, else the installed place beside the binary (a relocated prefix
+ * keeps working), else the build tree's ../share/rheod/www; the first that has index.html. */
 static int find_www(const char *given, char *out, size_t n)
 {
     if (given) {
@@ -496,8 +504,17 @@ static int find_www(const char *given, char *out, size_t n)
     char *slash = strrchr(exe, '/');
     if (!slash) return -1;
     *slash = '\0';
-    snprintf(out, n, "%s/../share/rheod/www", exe);
-    return 0;
+    const char *cand[] = {RHEOVIEW_WWW_INSTALLED, "../share/rheod/www"};
+    for (size_t i = 0; i < sizeof cand / sizeof cand[0]; i++) {
+        char index[PATH_MAX + 64];
+        if (cand[i][0] == '/')
+            snprintf(out, n, "%s", cand[i]);
+        else
+            snprintf(out, n, "%s/%s", exe, cand[i]);
+        snprintf(index, sizeof index, "%s/index.html", out);
+        if (access(index, R_OK) == 0) return 0;
+    }
+    return -1;
 }
 
 int main(int argc, char **argv)
