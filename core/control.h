@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
 /* Stress control (a rheometer's motor) and oscillatory shear: the pure parts of the driving
  * programmes RH_PROG_STRESS, RH_PROG_STRESS_RAMP and RH_PROG_OSCILLATE (core/sim.c calls
  * them once per step).  Plain data, no pointers: rh_prog embeds both structs and

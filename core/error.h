@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
 /* Error codes of rheod. Functions return 0 on success or one of these negative codes;
  * the stable word is what the daemon puts on the wire (`err WORD message`). */
 #ifndef RH_ERROR_H

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
 /* Model parameters of rheod, their defaults (the paper's), valid ranges and units.
  *
  * Units (the paper's): length d, the diameter of a small disk (R_s = 0.5 d, R_l = 0.7 d);

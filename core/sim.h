@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
 /* rheod's simulator as the rest of the program sees it: one opaque sample.
  *
  * A sample is created empty from parameters, prepared (a configuration at the target
