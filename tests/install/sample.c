@@ -8,13 +8,13 @@
 #include <rheod/error.h>
 #include <rheod/sim.h>
 
-#define CHECK(cond, ...)                                                                      \
-    do {                                                                                      \
-        if (!(cond)) {                                                                        \
-            printf("FAIL: " __VA_ARGS__);                                                     \
-            printf("\n");                                                                     \
-            return 1;                                                                         \
-        }                                                                                     \
+#define CHECK(cond, ...)                                                                           \
+    do {                                                                                           \
+        if (!(cond)) {                                                                             \
+            printf("FAIL: " __VA_ARGS__);                                                          \
+            printf("\n");                                                                          \
+            return 1;                                                                              \
+        }                                                                                          \
     } while (0)
 
 int main(void)
