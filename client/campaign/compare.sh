@@ -19,8 +19,8 @@
 #                             averages, lower bounds where a window is not reliable)
 # as aligned tables on stdout (one per quantity) and as DIR_B/compare-NAME.tsv (one row per
 # point, tab-separated, header; nan where a value or an error is missing), and draws
-# FIGDIR/NAME.png (default FIGDIR: docs/reproduction of this source tree, NAME: finite-
-# size): sigma(gdot) log-log on the left, mu_eff(gdot) on the right, against the measured
+# FIGDIR/NAME.png (default FIGDIR: docs/reproduction of this source tree; installed:
+# figures/ here; NAME: finite-size): sigma(gdot) log-log on the left, mu_eff(gdot) on the right, against the measured
 # rate, every point of both campaigns at the compared phi; one colour per phi, filled
 # symbols and lines for A, open symbols (dashed) for B.  Its data and gnuplot script stay
 # in DIR_B/figdata/compare-NAME.dat and .gp (gnuplot DIR_B/figdata/compare-NAME.gp remakes

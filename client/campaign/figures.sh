@@ -6,8 +6,9 @@
 #
 # Reads DIR/results.tsv (collect.sh; run first if it is missing) and the tables of the
 # points (DIR/points/ID/hist-log.tsv, corr.tsv, series.tsv) and writes, into FIGDIR
-# (default: docs/reproduction of this source tree), NAME-fig1-flow.png ... NAME-fig6-
-# dissipation.png, NAME being the campaign's (DIR's name without "campaign-"):
+# (default: docs/reproduction of this source tree; installed: figures/ here),
+# NAME-fig1-flow.png ... NAME-fig6-dissipation.png, NAME being the campaign's (DIR's name
+# without "campaign-"):
 #   fig1-flow          sigma(gdot) per phi, log-log, error bars; beside it sigma/p
 #   fig2-viscosity     eta = sigma/gdot against sigma per phi
 #   fig3-distribution  P(ln sigma) at one rate (--hist-rate; default the lowest rate that

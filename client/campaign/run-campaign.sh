@@ -24,7 +24,8 @@
 # A point directory whose point.txt differs from the campaign's line is an error: the
 # result there would not be of this campaign (use another --out or remove that directory).
 #
-# DIR (default out/campaign-NAME, NAME the campaign file's name without .txt) gets
+# DIR (default out/campaign-NAME of this source tree, installed: of the current directory;
+# NAME the campaign file's name without .txt) gets
 # campaign.txt (a copy), points.tsv (ID and expanded point), jobs.txt, joblog.txt,
 # run.log (one line per invocation: wall time, CPU time of the points run), and, from
 # collect.sh, results.tsv.  --dry-run prints the points and the estimated cost and stops.
