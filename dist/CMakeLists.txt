@@ -120,7 +120,8 @@ add_custom_target(rheod_man ALL DEPENDS ${man}/man7/rheod-protocol.7 ${man}/man1
 install(FILES ${man}/man1/rheod.1 ${man}/man1/rheoctl.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(FILES ${man}/man7/rheod-protocol.7 DESTINATION ${CMAKE_INSTALL_MANDIR}/man7)
 
-# ---- bash completion: the commands of docs/protocol.md, the keys of core/params.c ----
+# ---- bash completion: the commands and streams of docs/protocol.md, the keys and presets
+# of core/params.c ----
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${PROJECT_SOURCE_DIR}/docs/protocol.md ${PROJECT_SOURCE_DIR}/core/params.c)
 file(STRINGS ${PROJECT_SOURCE_DIR}/docs/protocol.md heads REGEX "^### `[a-z-]+`$")
@@ -133,6 +134,10 @@ file(STRINGS ${PROJECT_SOURCE_DIR}/core/params.c prow REGEX "preset_names\\[\\] 
 string(REGEX REPLACE ".*= {(.*), NULL}.*" "\\1" RHEOD_PRESETS "${prow}")
 string(REGEX REPLACE "[\", ]+" " " RHEOD_PRESETS "${RHEOD_PRESETS}")
 string(STRIP "${RHEOD_PRESETS}" RHEOD_PRESETS)
+file(READ ${PROJECT_SOURCE_DIR}/docs/protocol.md doc)
+string(REGEX MATCHALL "\n\\| `[a-z]+` \\| `data " srows "${doc}")
+string(REGEX REPLACE "\n\\| `([a-z]+)` \\| `data " "\\1" RHEOD_STREAMS "${srows}")
+string(REPLACE ";" " " RHEOD_STREAMS "${RHEOD_STREAMS}")
 configure_file(bash-completion/rheoctl.in
                ${PROJECT_BINARY_DIR}/share/bash-completion/completions/rheoctl @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/share/bash-completion/completions/rheoctl

@@ -177,6 +177,10 @@ complete_words rheoctl set-param "" | sed 's/=$//' | grep -vx preset | sort >"$D
 dl_check "completion: its set-param keys are exactly get-param's ($(wc -l <"$DL_TMP/keys.daemon"))" \
     cmp -s "$DL_TMP/keys.compl" "$DL_TMP/keys.daemon"
 
+streams=$(dl_oneshot "subscribe nope every=1" | sed -n 's/.*(streams: *\(.*\))$/\1/p' | tr ' ' '\n' | sort)
+dl_check "completion: 'rheoctl follow ' gives the daemon's streams ($(echo $streams))" \
+    test -n "$streams" -a "$(complete_words rheoctl follow "" | sort)" = "$streams"
+
 # rheoview, installed, finds its page beside its installed bin/
 if [ -x "$P/bin/rheoview" ] && command -v curl >/dev/null; then
     "$P/bin/rheoview" --socket "$DL_SOCK" --listen 127.0.0.1:0 >"$DL_TMP/rv.out" 2>"$DL_TMP/rv.err" &
