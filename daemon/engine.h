@@ -17,10 +17,10 @@
 #include "measure.h"
 #include "parse.h"
 #include "queue.h"
+#include "records.h"
 #include "sim.h"
 #include "switch.h"
 
-#define RHD_MAX_STREAMS 8
 /* RECORD blobs allowed in the outbox before the engine drops records at the source (only
  * reached when the loop thread falls behind the simulation). */
 #define RHD_OUTBOX_MAX_RECORDS 16384

@@ -53,7 +53,7 @@ typedef struct rhd_blob {
     uint64_t client; /* or RHD_ALL_CLIENTS */
     int kind;        /* enum rhd_blob_kind */
     long nrec;       /* RECORD: the records in text (the engine batches them) */
-    int raw;         /* RECORD: text holds nrec struct rhd_rec (streams.h), not yet lines */
+    int raw;         /* RECORD: text holds nrec struct rhd_rec (records.h), not yet lines */
     long dropped;    /* RECORD: records dropped at the source before these */
     size_t len;
     char text[]; /* len bytes of complete lines */

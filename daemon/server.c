@@ -17,7 +17,7 @@
 #include "listen.h"
 #include "log.h"
 #include "parse.h"
-#include "streams.h"
+#include "records.h"
 
 #define READ_BUF  65536
 #define BATCH     64          /* blobs per uv_write */

@@ -5,19 +5,15 @@
  * however many subscribers want it) and batches them raw; the loop thread writes the
  * `data NAME key=value ...` lines when it delivers the batch.  Formatting seventeen digits
  * of a dozen numbers costs microseconds: on the loop thread that is off the step's path.
- * A new stream is one entry here and a paragraph in docs/protocol.md. */
+ * A new stream is one entry here and a paragraph in docs/protocol.md.
+ *
+ * This is the simulation thread's side (the table's take functions read the engine); the
+ * loop thread sees only records.h. */
 #ifndef RHD_STREAMS_H
 #define RHD_STREAMS_H
 
 #include "engine.h"
-
-#define RHD_REC_VALS 12
-
-/* One record as the simulation thread took it. */
-typedef struct rhd_rec {
-    int stream; /* index into the table */
-    double v[RHD_REC_VALS];
-} rhd_rec;
+#include "records.h"
 
 typedef struct rhd_stream {
     const char *name;
@@ -27,10 +23,5 @@ typedef struct rhd_stream {
 
 /* The table, terminated by an entry with name == NULL (at most RHD_MAX_STREAMS). */
 const rhd_stream *rhd_streams(void);
-/* Index of the stream called name, or -1. */
-int rhd_stream_find(const char *name);
-/* A RECORD blob whose text holds b->nrec rhd_rec (b->raw) as one of their lines; b is freed.
- * NULL when there is no memory for it (the records are lost, and logged). */
-rhd_blob *rhd_streams_render(rhd_blob *b);
 
 #endif
