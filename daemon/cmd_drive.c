@@ -5,8 +5,8 @@
 #include <string.h>
 
 #include "commands.h"
+#include "engine_hooks.h"
 #include "error.h"
-#include "log.h"
 
 static void kv_prog(rhd_call *c, const rh_prog *g)
 {
@@ -140,7 +140,7 @@ int rhd_cmd_stop(rhd_call *c)
     return rhd_ok_end(c);
 }
 
-static void wait_reply(rhd_engine *e, proto_out *o, int finished)
+static void wait_reply(const rhd_engine *e, proto_out *o, int finished)
 {
     proto_ok_begin(o);
     proto_kv_long(o, "finished", finished);
@@ -170,20 +170,12 @@ int rhd_cmd_wait(rhd_call *c)
     return 0;
 }
 
-void rhd_answer_waits(rhd_engine *e, int finished, int unstable)
+/* The engine's hook (engine_hooks.h): the answer to a wait when the programme ends. */
+void rhd_drive_wait_reply(const rhd_engine *e, proto_out *o, int finished, int unstable)
 {
-    for (rhd_peer *p = e->peers; p; p = p->next) {
-        if (!p->waiting) continue;
-        char buf[1024];
-        proto_out o;
-        proto_out_init_fixed(&o, buf, sizeof buf);
-        if (unstable)
-            proto_err(&o, rh_err_word(RH_EUNSTABLE), "the sample became unstable at step %ld: %s",
-                      rhd_engine_step(e), e->trouble);
-        else
-            wait_reply(e, &o, finished);
-        rhd_engine_send(e, p->id, RHD_OUT_REPLY, o.buf, o.len);
-        rhd_log_err(p->id, o.buf, o.len, "wait", 4, NULL);
-        p->waiting = 0;
-    }
+    if (unstable)
+        proto_err(o, rh_err_word(RH_EUNSTABLE), "the sample became unstable at step %ld: %s",
+                  rhd_engine_step(e), e->trouble);
+    else
+        wait_reply(e, o, finished);
 }

@@ -25,6 +25,7 @@
 #include "checkpoint.h"
 #include "commands.h"
 #include "datadir.h"
+#include "engine_hooks.h"
 #include "error.h"
 #include "h5md.h"
 #include "lammps_data.h"

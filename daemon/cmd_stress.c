@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "commands.h"
+#include "engine_hooks.h"
 #include "error.h"
 
 #define MAX_STRESS 1e6

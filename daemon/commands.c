@@ -1,4 +1,5 @@
-/* The command table, the dispatcher and the small helpers every handler uses. */
+/* The command table, the engine's hook table, the dispatcher and the small helpers every
+ * handler uses. */
 #include "commands.h"
 
 #include <math.h>
@@ -6,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine_hooks.h"
 #include "error.h"
 #include "log.h"
 
@@ -129,6 +131,22 @@ const rhd_cmd *rhd_command_find(const char *name)
     for (const rhd_cmd *c = table; c->name; c++)
         if (strcmp(c->name, name) == 0) return c;
     return NULL;
+}
+
+/* The engine's hooks (engine_hooks.h), in the order the engine calls them. */
+static const rhd_hook hooks[] = {
+    {.name = "stress", .after_step = rhd_stress_after_step, .stats_reset = rhd_stress_reset},
+    {.name = "files",
+     .after_step = rhd_files_after_step,
+     .idle = rhd_files_idle,
+     .shutdown = rhd_files_shutdown},
+    {.name = "drive", .wait_reply = rhd_drive_wait_reply},
+    {.name = NULL},
+};
+
+const rhd_hook *rhd_hooks(void)
+{
+    return hooks;
 }
 
 /* ---- dispatch ---- */

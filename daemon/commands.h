@@ -120,37 +120,28 @@ int rhd_cmd_get_hist(rhd_call *c);
 int rhd_cmd_corr_start(rhd_call *c);
 int rhd_cmd_corr_stop(rhd_call *c);
 int rhd_cmd_get_corr(rhd_call *c);
-/* cmd_files.c: the commands, and the hooks through which the engine drives the recorder
- * and the session's command log (all on the simulation thread) */
+/* cmd_files.c: the commands; the session's command log (rhd_dispatch) and the status keys;
+ * its hooks for the engine are in engine_hooks.h */
 int rhd_cmd_record(rhd_call *c);
 int rhd_cmd_save(rhd_call *c);
 int rhd_cmd_load(rhd_call *c);
 int rhd_cmd_export_lammps(rhd_call *c);
 int rhd_cmd_import_lammps(rhd_call *c);
 void rhd_files_command(rhd_engine *e, const char *line, size_t len);
-void rhd_files_after_step(rhd_engine *e);
-void rhd_files_idle(rhd_engine *e);
-void rhd_files_shutdown(rhd_engine *e);
 int rhd_files_status(const rhd_engine *e, proto_out *o);
-/* cmd_stress.c: stress control, oscillation, switching; and the engine's hooks (motor and
- * switch events after each step, the detector's reset with the statistics, status keys) */
+/* cmd_stress.c: stress control, oscillation, switching, and the status keys; its hooks for
+ * the engine are in engine_hooks.h */
 int rhd_cmd_set_stress(rhd_call *c);
 int rhd_cmd_ramp_stress(rhd_call *c);
 int rhd_cmd_oscillate(rhd_call *c);
 int rhd_cmd_get_moduli(rhd_call *c);
 int rhd_cmd_set_switch(rhd_call *c);
 int rhd_cmd_get_switches(rhd_call *c);
-void rhd_stress_after_step(rhd_engine *e);
-void rhd_stress_reset(rhd_engine *e);
 int rhd_stress_status(const rhd_engine *e, proto_out *o);
 /* cmd_session.c */
 int rhd_cmd_help(rhd_call *c);
 int rhd_cmd_quit(rhd_call *c);
 int rhd_cmd_shutdown(rhd_call *c);
 int rhd_cmd_auth(rhd_call *c);
-
-/* Answers every pending wait (cmd_drive.c): with `ok finished=F ...` when unstable is 0,
- * else with `err unstable ...`; their held commands run after the current message. */
-void rhd_answer_waits(rhd_engine *e, int finished, int unstable);
 
 #endif

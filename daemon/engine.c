@@ -11,7 +11,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "commands.h"
+#include "commands.h" /* the dispatcher: rhd_dispatch, rhd_reply_error, rhd_status_write */
+#include "engine_hooks.h"
 #include "error.h"
 #include "log.h"
 #include "streams.h"
@@ -257,13 +258,33 @@ void rhd_engine_reset_stats(rhd_engine *e)
 {
     rh_meas_reset(e->meas, e->sim);
     e->stats_strain0 = rhd_engine_strain(e);
-    rhd_stress_reset(e);
+    for (const rhd_hook *h = rhd_hooks(); h->name; h++)
+        if (h->stats_reset) h->stats_reset(e);
 }
 
 void rhd_engine_prog_started(rhd_engine *e)
 {
     e->prog_active = 1;
     e->paused = 0;
+}
+
+/* Answers every pending wait (with the hook wait_reply: `ok finished=F ...`, or `err
+ * unstable ...` when unstable); their held commands run after the current message. */
+static void answer_waits(rhd_engine *e, int finished, int unstable)
+{
+    const rhd_hook *h = rhd_hooks();
+    while (h->name && !h->wait_reply)
+        h++;
+    for (rhd_peer *p = e->peers; p; p = p->next) {
+        if (!p->waiting) continue;
+        char buf[1024];
+        proto_out o;
+        proto_out_init_fixed(&o, buf, sizeof buf);
+        if (h->wait_reply) h->wait_reply(e, &o, finished, unstable);
+        rhd_engine_send(e, p->id, RHD_OUT_REPLY, o.buf, o.len);
+        rhd_log_err(p->id, o.buf, o.len, "wait", 4, NULL);
+        p->waiting = 0;
+    }
 }
 
 /* " step=K time=T strain=S" of the sample now. */
@@ -289,7 +310,7 @@ int rhd_engine_prog_end(rhd_engine *e, const char *cause)
     proto_end(&o);
     rhd_engine_broadcast(e, &o);
     rhd_log("programme stopped at step %ld (%s)", rhd_engine_step(e), cause);
-    rhd_answer_waits(e, 0, 0);
+    answer_waits(e, 0, 0);
     return 1;
 }
 
@@ -576,7 +597,7 @@ static void halt(rhd_engine *e, int rc)
     proto_end(&o);
     rhd_engine_broadcast(e, &o);
     rhd_log("unstable at step %ld: %s", rhd_engine_step(e), e->trouble);
-    rhd_answer_waits(e, 0, 1);
+    answer_waits(e, 0, 1);
 }
 
 static void finished(rhd_engine *e, int kind)
@@ -595,7 +616,7 @@ static void finished(rhd_engine *e, int kind)
     proto_end(&o);
     rhd_engine_broadcast(e, &o);
     rhd_log("programme finished at step %ld", rhd_engine_step(e));
-    rhd_answer_waits(e, 1, 0);
+    answer_waits(e, 1, 0);
 }
 
 static void step(rhd_engine *e)
@@ -608,8 +629,8 @@ static void step(rhd_engine *e)
         return;
     }
     rh_meas_update(e->meas, e->sim);
-    rhd_stress_after_step(e);
-    rhd_files_after_step(e);
+    for (const rhd_hook *h = rhd_hooks(); h->name; h++)
+        if (h->after_step) h->after_step(e);
     if (e->nsubs) post_records(e);
     if (rc == 1) finished(e, kind);
 }
@@ -617,8 +638,9 @@ static void step(rhd_engine *e)
 static void engine_exit(rhd_engine *e)
 {
     batch_send_all(e);
-    rhd_files_shutdown(e);
-    rhd_answer_waits(e, 0, 0);
+    for (const rhd_hook *h = rhd_hooks(); h->name; h++)
+        if (h->shutdown) h->shutdown(e);
+    answer_waits(e, 0, 0);
     char buf[256];
     proto_out o;
     proto_out_init_fixed(&o, buf, sizeof buf);
@@ -646,7 +668,9 @@ void rhd_engine_main(void *arg)
             release_held(e);
         } else if (atomic_load_explicit(&e->q->in_count, memory_order_acquire) == 0) {
             batch_send_all(e);
-            rhd_files_idle(e); /* pending recorded samples reach the file before we sleep */
+            /* pending recorded samples reach the file before we sleep */
+            for (const rhd_hook *h = rhd_hooks(); h->name; h++)
+                if (h->idle) h->idle(e);
             rhd_inbox_wait(e->q);
         }
     }
