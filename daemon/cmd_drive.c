@@ -112,7 +112,7 @@ int rhd_cmd_pause(rhd_call *c)
         snprintf(c->why, sizeof c->why, "no programme to pause");
         return RH_ESTATE;
     }
-    c->e->paused = 1;
+    rhd_engine_pause(c->e);
     proto_ok_begin(c->out);
     proto_kv_str(c->out, "state", rhd_state_name(rhd_engine_state(c->e)));
     return rhd_ok_end(c);
@@ -125,7 +125,7 @@ int rhd_cmd_resume(rhd_call *c)
         return RH_ESTATE;
     }
     if (c->e->unstable) return rhd_refuse_unstable(c);
-    c->e->paused = 0;
+    rhd_engine_resume(c->e);
     proto_ok_begin(c->out);
     proto_kv_str(c->out, "state", rhd_state_name(rhd_engine_state(c->e)));
     return rhd_ok_end(c);
@@ -165,7 +165,7 @@ int rhd_cmd_wait(rhd_call *c)
         snprintf(c->why, sizeof c->why, "the programme is paused: resume it first");
         return RH_ESTATE;
     }
-    c->peer->waiting = 1;
+    rhd_engine_wait(e, c->peer);
     c->deferred = 1;
     return 0;
 }

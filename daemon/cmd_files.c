@@ -429,24 +429,9 @@ int rhd_cmd_load(rhd_call *c)
     rhd_engine_prog_end(e, "load");
     int recording = files.rec != NULL;
     stop_recording(e, "load", NULL, 0, NULL);
-    e->threads = rh_sim_set_threads(fresh, e->cfg->threads);
-    rh_sim_free(e->sim);
-    e->sim = fresh;
-    e->unstable = 0;
-    e->trouble[0] = '\0';
-    e->fresh = word_flag(meta.state, "fresh=");
-    /* the detector as saved; a checkpoint without one (format 1) turns it off: thresholds
-     * and dwells of the sample that was running here say nothing about the loaded one */
-    if (meta.have_switch)
-        e->sw = meta.sw;
-    else
-        memset(&e->sw, 0, sizeof e->sw);
-    rh_stress_report sr;
-    rh_meas_stress(e->meas, e->sim, &sr);
-    e->stats_strain0 = sr.strain_start;
-    /* a programme in progress comes back paused: `resume` continues it where it was */
-    e->prog_active = rh_sim_prog(e->sim)->kind != RH_PROG_IDLE;
-    e->paused = e->prog_active;
+    /* the detector as saved (none: off); a programme in progress comes back paused */
+    rhd_engine_loaded(e, fresh, word_flag(meta.state, "fresh="),
+                      meta.have_switch ? &meta.sw : NULL);
     rhd_log("loaded checkpoint %s (rheod %s, step %ld, %s)", name, meta.version, rhd_engine_step(e),
             meta.state);
 

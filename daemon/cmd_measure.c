@@ -101,8 +101,6 @@ static int no_stream(rhd_call *c, const char *name)
 int rhd_cmd_subscribe(rhd_call *c)
 {
     static const char *const k_sub[] = {"every", "dstrain", NULL};
-    rhd_engine *e = c->e;
-    rhd_peer *p = c->peer;
     const char *name = c->req->argv[0];
     int k = rhd_stream_find(name);
     if (k < 0) return no_stream(c, name);
@@ -120,15 +118,7 @@ int rhd_cmd_subscribe(rhd_call *c)
     else
         rc = rhd_key_positive(c, "dstrain", 1e9, &dstrain, NULL);
     if (rc < 0) return rc;
-    rhd_sub *s = &p->sub[k];
-    if (!s->on) {
-        p->nsubs++;
-        e->nsubs++;
-    }
-    s->on = 1;
-    s->every = every;
-    s->dstrain = dstrain;
-    s->last_strain = rhd_engine_strain(e);
+    rhd_engine_subscribe(c->e, c->peer, k, every, dstrain);
     proto_ok_begin(c->out);
     proto_kv_str(c->out, "stream", rhd_streams()[k].name);
     if (every)
@@ -140,19 +130,10 @@ int rhd_cmd_subscribe(rhd_call *c)
 
 int rhd_cmd_unsubscribe(rhd_call *c)
 {
-    rhd_engine *e = c->e;
-    rhd_peer *p = c->peer;
     int only = -1;
     if (c->req->argc == 1 && (only = rhd_stream_find(c->req->argv[0])) < 0)
         return no_stream(c, c->req->argv[0]);
-    long n = 0;
-    for (int k = 0; k < RHD_MAX_STREAMS; k++) {
-        if ((only >= 0 && k != only) || !p->sub[k].on) continue;
-        p->sub[k].on = 0;
-        p->nsubs--;
-        e->nsubs--;
-        n++;
-    }
+    long n = rhd_engine_unsubscribe(c->e, c->peer, only);
     proto_ok_begin(c->out);
     proto_kv_long(c->out, "unsubscribed", n);
     return rhd_ok_end(c);

@@ -34,9 +34,7 @@ static int renew_sample(rhd_call *c, const rh_params *np)
     rh_sim_view(c->e->sim, &v);
     char why[128];
     rh_sim_set_rate(fresh, v.gdot, why, sizeof why);
-    c->e->threads = rh_sim_set_threads(fresh, c->e->cfg->threads);
-    rh_sim_free(c->e->sim);
-    c->e->sim = fresh;
+    rhd_engine_replace_sim(c->e, fresh);
     return 0;
 }
 

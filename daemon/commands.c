@@ -221,11 +221,8 @@ void rhd_dispatch(rhd_engine *e, rhd_peer *peer, const char *line, size_t len)
         rhd_log_err(peer->id, o->buf, o->len, line, len, NULL);
     }
     send_reply(e, peer, o);
-    if (c.close_after) {
-        peer->closing = 1;
-        rhd_engine_send(e, peer->id, RHD_OUT_CLOSE, NULL, 0);
-    }
-    if (c.exit_after) e->exiting = 1;
+    if (c.close_after) rhd_engine_close_peer(e, peer);
+    if (c.exit_after) rhd_engine_request_exit(e);
 }
 
 /* ---- helpers ---- */

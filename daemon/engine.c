@@ -268,6 +268,16 @@ void rhd_engine_prog_started(rhd_engine *e)
     e->paused = 0;
 }
 
+void rhd_engine_pause(rhd_engine *e)
+{
+    if (e->prog_active) e->paused = 1;
+}
+
+void rhd_engine_resume(rhd_engine *e)
+{
+    if (e->prog_active && !e->unstable) e->paused = 0;
+}
+
 /* Answers every pending wait (with the hook wait_reply: `ok finished=F ...`, or `err
  * unstable ...` when unstable); their held commands run after the current message. */
 static void answer_waits(rhd_engine *e, int finished, int unstable)
@@ -330,6 +340,32 @@ int rhd_engine_changed(rhd_engine *e, const char *cause, int fresh)
     return stopped;
 }
 
+void rhd_engine_replace_sim(rhd_engine *e, rh_sim *sim)
+{
+    e->threads = rh_sim_set_threads(sim, e->cfg->threads);
+    rh_sim_free(e->sim);
+    e->sim = sim;
+}
+
+void rhd_engine_loaded(rhd_engine *e, rh_sim *sim, int fresh, const rh_switch *sw)
+{
+    rhd_engine_replace_sim(e, sim);
+    e->unstable = 0;
+    e->trouble[0] = '\0';
+    e->fresh = fresh;
+    /* a checkpoint without a detector (format 1) turns it off: thresholds and dwells of the
+     * sample that was running here say nothing about the loaded one */
+    if (sw)
+        e->sw = *sw;
+    else
+        memset(&e->sw, 0, sizeof e->sw);
+    rh_stress_report sr;
+    rh_meas_stress(e->meas, e->sim, &sr);
+    e->stats_strain0 = sr.strain_start;
+    e->prog_active = rh_sim_prog(e->sim)->kind != RH_PROG_IDLE;
+    e->paused = e->prog_active;
+}
+
 /* ---- peers ---- */
 
 static rhd_peer *peer_find(rhd_engine *e, uint64_t id)
@@ -356,6 +392,49 @@ static void peer_unsubscribe_all(rhd_engine *e, rhd_peer *p)
         p->sub[k].on = 0;
     e->nsubs -= p->nsubs;
     p->nsubs = 0;
+}
+
+void rhd_engine_subscribe(rhd_engine *e, rhd_peer *p, int k, long every, double dstrain)
+{
+    rhd_sub *s = &p->sub[k];
+    if (!s->on) {
+        p->nsubs++;
+        e->nsubs++;
+    }
+    s->on = 1;
+    s->every = every;
+    s->dstrain = dstrain;
+    s->last_strain = rhd_engine_strain(e);
+}
+
+long rhd_engine_unsubscribe(rhd_engine *e, rhd_peer *p, int only)
+{
+    long n = 0;
+    for (int k = 0; k < RHD_MAX_STREAMS; k++) {
+        if ((only >= 0 && k != only) || !p->sub[k].on) continue;
+        p->sub[k].on = 0;
+        p->nsubs--;
+        e->nsubs--;
+        n++;
+    }
+    return n;
+}
+
+void rhd_engine_wait(rhd_engine *e, rhd_peer *p)
+{
+    (void)e;
+    p->waiting = 1;
+}
+
+void rhd_engine_close_peer(rhd_engine *e, rhd_peer *p)
+{
+    p->closing = 1;
+    rhd_engine_send(e, p->id, RHD_OUT_CLOSE, NULL, 0);
+}
+
+void rhd_engine_request_exit(rhd_engine *e)
+{
+    e->exiting = 1;
 }
 
 static void peer_remove(rhd_engine *e, uint64_t id)

@@ -7,7 +7,23 @@
  *
  * The engine knows the clients only as peers keyed by id: their subscriptions, a pending
  * `wait`, and the commands held behind that wait.  It never touches a socket; everything
- * it says goes through the outbox as whole blobs. */
+ * it says goes through the outbox as whole blobs.
+ *
+ * Who writes what (the engine's boundary):
+ *  - The engine's own state (the fields of rhd_engine and rhd_peer: the programme's flags,
+ *    the instability, fresh, the peers' subscriptions and waits, the shutdown flag, the
+ *    sample pointer itself) is written only in engine.c, through the functions below, each
+ *    named for what happened (pause, resume, loaded, changed, ...).  Handlers read it
+ *    through the struct (e->prog_active, e->unstable, e->trouble, ...): one rule, no
+ *    accessor for each field.  tests/test_layering.sh greps for writes elsewhere.
+ *  - The sample (the rh_sim behind e->sim, and e->meas) is every command's to change
+ *    through the core's functions; the handler then says what changed with the function
+ *    that fits (rhd_engine_changed, rhd_engine_prog_started, ...).
+ *  - Fields marked "lent" are storage the engine keeps for one module, which alone writes
+ *    them: e->sw for cmd_stress.c (and rhd_engine_loaded), e->req and e->out for the
+ *    dispatcher (commands.c).
+ *  - The engine calls the modules only through the hook table (engine_hooks.h), never a
+ *    handler by name; the loop thread sees none of this header (records.h, queue.h). */
 #ifndef RHD_ENGINE_H
 #define RHD_ENGINE_H
 
@@ -93,9 +109,9 @@ typedef struct rhd_engine {
     int nsubs;           /* subscriptions over all peers */
     int exiting;         /* shutdown requested: stop after the current message */
     uint64_t msg_posted; /* when the message being executed was queued (uv_hrtime) */
-    proto_req req;
-    proto_out out;       /* the reply being built */
-    rh_switch sw;        /* switching detector (set-switch, cmd_stress.c) */
+    proto_req req;       /* lent to the dispatcher: the request being executed */
+    proto_out out;       /* lent to the dispatcher: the reply being built */
+    rh_switch sw;        /* lent to cmd_stress.c: switching detector (set-switch) */
     long batched;        /* records in the peers' batches */
     uint64_t batch_sent; /* uv_hrtime() when batches last went out */
 } rhd_engine;
@@ -118,8 +134,13 @@ double rhd_engine_strain(const rhd_engine *e);
 
 /* Forget the statistics (rh_meas_reset) at the current state. */
 void rhd_engine_reset_stats(rhd_engine *e);
-/* A programme was just started with rh_sim_prog_start. */
+/* A programme was just started with rh_sim_prog_start: it runs (not paused). */
 void rhd_engine_prog_started(rhd_engine *e);
+/* Suspends the stepping of the programme in progress (`pause`); none: no effect. */
+void rhd_engine_pause(rhd_engine *e);
+/* Lets the programme in progress step again (`resume`); no effect without one, or on an
+ * unstable sample (which stays paused until a change of the sample: the caller refuses). */
+void rhd_engine_resume(rhd_engine *e);
 /* Ends the programme in progress (if any) without it finishing: rh_sim_prog_stop,
  * `event stopped ... cause=CAUSE` to everyone, pending waits answered finished=0.
  * Returns 1 if there was one. */
@@ -128,6 +149,32 @@ int rhd_engine_prog_end(rhd_engine *e, const char *cause);
  * clears the instability, ends the programme if the sample is no longer prepared (returns
  * 1 then), resets the statistics.  fresh: the sample was just prepared (step 0). */
 int rhd_engine_changed(rhd_engine *e, const char *cause, int fresh);
+/* sim, a new unprepared sample built by a command, takes the place of the current one (which
+ * is freed; sim is the engine's from now on), with the daemon's force-loop threads set on it.
+ * The caller says what that changed with rhd_engine_changed. */
+void rhd_engine_replace_sim(rhd_engine *e, rh_sim *sim);
+/* sim was loaded from a checkpoint with its statistics (into e->meas) and takes the place
+ * of the current sample (freed; sim is the engine's), whose programme the caller ended
+ * first: the instability is cleared, fresh is as saved, the statistics' strain origin is the
+ * loaded one, the detector is *sw (NULL: off), and a programme the checkpoint holds comes
+ * back paused (`resume` continues it). */
+void rhd_engine_loaded(rhd_engine *e, rh_sim *sim, int fresh, const rh_switch *sw);
+
+/* p subscribes to stream k (records.h; 0 <= k < RHD_MAX_STREAMS) with a record every
+ * `every` steps, or (every 0) whenever the strain moved by dstrain; a subscription to the
+ * same stream is replaced.  The strain counts from now. */
+void rhd_engine_subscribe(rhd_engine *e, rhd_peer *p, int k, long every, double dstrain);
+/* Ends p's subscription to stream only, or all of them when only < 0; returns how many
+ * ended. */
+long rhd_engine_unsubscribe(rhd_engine *e, rhd_peer *p, int only);
+/* p's `wait` is pending: its later commands are held until the programme ends, when the
+ * engine answers it (the hook wait_reply, engine_hooks.h).  A programme must be running. */
+void rhd_engine_wait(rhd_engine *e, rhd_peer *p);
+/* p's connection closes once what was queued for it is written (`quit`); its later lines
+ * are ignored. */
+void rhd_engine_close_peer(rhd_engine *e, rhd_peer *p);
+/* The engine stops after the current message (`shutdown`). */
+void rhd_engine_request_exit(rhd_engine *e);
 
 /* Sends the finished text of o (one or more lines) to every client as an event. */
 void rhd_engine_broadcast(rhd_engine *e, const proto_out *o);
