@@ -5,8 +5,8 @@
 #include <string.h>
 
 #include "commands.h"
+#include "engine_hooks.h"
 #include "error.h"
-#include "log.h"
 
 static void kv_prog(rhd_call *c, const rh_prog *g)
 {
@@ -112,7 +112,7 @@ int rhd_cmd_pause(rhd_call *c)
         snprintf(c->why, sizeof c->why, "no programme to pause");
         return RH_ESTATE;
     }
-    c->e->paused = 1;
+    rhd_engine_pause(c->e);
     proto_ok_begin(c->out);
     proto_kv_str(c->out, "state", rhd_state_name(rhd_engine_state(c->e)));
     return rhd_ok_end(c);
@@ -125,7 +125,7 @@ int rhd_cmd_resume(rhd_call *c)
         return RH_ESTATE;
     }
     if (c->e->unstable) return rhd_refuse_unstable(c);
-    c->e->paused = 0;
+    rhd_engine_resume(c->e);
     proto_ok_begin(c->out);
     proto_kv_str(c->out, "state", rhd_state_name(rhd_engine_state(c->e)));
     return rhd_ok_end(c);
@@ -140,7 +140,7 @@ int rhd_cmd_stop(rhd_call *c)
     return rhd_ok_end(c);
 }
 
-static void wait_reply(rhd_engine *e, proto_out *o, int finished)
+static void wait_reply(const rhd_engine *e, proto_out *o, int finished)
 {
     proto_ok_begin(o);
     proto_kv_long(o, "finished", finished);
@@ -165,25 +165,17 @@ int rhd_cmd_wait(rhd_call *c)
         snprintf(c->why, sizeof c->why, "the programme is paused: resume it first");
         return RH_ESTATE;
     }
-    c->peer->waiting = 1;
+    rhd_engine_wait(e, c->peer);
     c->deferred = 1;
     return 0;
 }
 
-void rhd_answer_waits(rhd_engine *e, int finished, int unstable)
+/* The engine's hook (engine_hooks.h): the answer to a wait when the programme ends. */
+void rhd_drive_wait_reply(const rhd_engine *e, proto_out *o, int finished, int unstable)
 {
-    for (rhd_peer *p = e->peers; p; p = p->next) {
-        if (!p->waiting) continue;
-        char buf[1024];
-        proto_out o;
-        proto_out_init_fixed(&o, buf, sizeof buf);
-        if (unstable)
-            proto_err(&o, rh_err_word(RH_EUNSTABLE), "the sample became unstable at step %ld: %s",
-                      rhd_engine_step(e), e->trouble);
-        else
-            wait_reply(e, &o, finished);
-        rhd_engine_send(e, p->id, RHD_OUT_REPLY, o.buf, o.len);
-        rhd_log_err(p->id, o.buf, o.len, "wait", 4, NULL);
-        p->waiting = 0;
-    }
+    if (unstable)
+        proto_err(o, rh_err_word(RH_EUNSTABLE), "the sample became unstable at step %ld: %s",
+                  rhd_engine_step(e), e->trouble);
+    else
+        wait_reply(e, o, finished);
 }

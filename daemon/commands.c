@@ -1,4 +1,5 @@
-/* The command table, the dispatcher and the small helpers every handler uses. */
+/* The command table, the engine's hook table, the dispatcher and the small helpers every
+ * handler uses. */
 #include "commands.h"
 
 #include <math.h>
@@ -6,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine_hooks.h"
 #include "error.h"
 #include "log.h"
 
@@ -133,6 +135,22 @@ const rhd_cmd *rhd_command_find(const char *name)
     return NULL;
 }
 
+/* The engine's hooks (engine_hooks.h), in the order the engine calls them. */
+static const rhd_hook hooks[] = {
+    {.name = "stress", .after_step = rhd_stress_after_step, .stats_reset = rhd_stress_reset},
+    {.name = "files",
+     .after_step = rhd_files_after_step,
+     .idle = rhd_files_idle,
+     .shutdown = rhd_files_shutdown},
+    {.name = "drive", .wait_reply = rhd_drive_wait_reply},
+    {.name = NULL},
+};
+
+const rhd_hook *rhd_hooks(void)
+{
+    return hooks;
+}
+
 /* ---- dispatch ---- */
 
 static void send_reply(rhd_engine *e, rhd_peer *peer, const proto_out *o)
@@ -205,11 +223,8 @@ void rhd_dispatch(rhd_engine *e, rhd_peer *peer, const char *line, size_t len)
         rhd_log_err(peer->id, o->buf, o->len, line, len, NULL);
     }
     send_reply(e, peer, o);
-    if (c.close_after) {
-        peer->closing = 1;
-        rhd_engine_send(e, peer->id, RHD_OUT_CLOSE, NULL, 0);
-    }
-    if (c.exit_after) e->exiting = 1;
+    if (c.close_after) rhd_engine_close_peer(e, peer);
+    if (c.exit_after) rhd_engine_request_exit(e);
 }
 
 /* ---- helpers ---- */

@@ -11,7 +11,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "commands.h"
+#include "commands.h" /* the dispatcher: rhd_dispatch, rhd_reply_error, rhd_status_write */
+#include "engine_hooks.h"
 #include "error.h"
 #include "log.h"
 #include "streams.h"
@@ -257,13 +258,43 @@ void rhd_engine_reset_stats(rhd_engine *e)
 {
     rh_meas_reset(e->meas, e->sim);
     e->stats_strain0 = rhd_engine_strain(e);
-    rhd_stress_reset(e);
+    for (const rhd_hook *h = rhd_hooks(); h->name; h++)
+        if (h->stats_reset) h->stats_reset(e);
 }
 
 void rhd_engine_prog_started(rhd_engine *e)
 {
     e->prog_active = 1;
     e->paused = 0;
+}
+
+void rhd_engine_pause(rhd_engine *e)
+{
+    if (e->prog_active) e->paused = 1;
+}
+
+void rhd_engine_resume(rhd_engine *e)
+{
+    if (e->prog_active && !e->unstable) e->paused = 0;
+}
+
+/* Answers every pending wait (with the hook wait_reply: `ok finished=F ...`, or `err
+ * unstable ...` when unstable); their held commands run after the current message. */
+static void answer_waits(rhd_engine *e, int finished, int unstable)
+{
+    const rhd_hook *h = rhd_hooks();
+    while (h->name && !h->wait_reply)
+        h++;
+    for (rhd_peer *p = e->peers; p; p = p->next) {
+        if (!p->waiting) continue;
+        char buf[1024];
+        proto_out o;
+        proto_out_init_fixed(&o, buf, sizeof buf);
+        if (h->wait_reply) h->wait_reply(e, &o, finished, unstable);
+        rhd_engine_send(e, p->id, RHD_OUT_REPLY, o.buf, o.len);
+        rhd_log_err(p->id, o.buf, o.len, "wait", 4, NULL);
+        p->waiting = 0;
+    }
 }
 
 /* " step=K time=T strain=S" of the sample now. */
@@ -289,7 +320,7 @@ int rhd_engine_prog_end(rhd_engine *e, const char *cause)
     proto_end(&o);
     rhd_engine_broadcast(e, &o);
     rhd_log("programme stopped at step %ld (%s)", rhd_engine_step(e), cause);
-    rhd_answer_waits(e, 0, 0);
+    answer_waits(e, 0, 0);
     return 1;
 }
 
@@ -307,6 +338,32 @@ int rhd_engine_changed(rhd_engine *e, const char *cause, int fresh)
     }
     rhd_engine_reset_stats(e);
     return stopped;
+}
+
+void rhd_engine_replace_sim(rhd_engine *e, rh_sim *sim)
+{
+    e->threads = rh_sim_set_threads(sim, e->cfg->threads);
+    rh_sim_free(e->sim);
+    e->sim = sim;
+}
+
+void rhd_engine_loaded(rhd_engine *e, rh_sim *sim, int fresh, const rh_switch *sw)
+{
+    rhd_engine_replace_sim(e, sim);
+    e->unstable = 0;
+    e->trouble[0] = '\0';
+    e->fresh = fresh;
+    /* a checkpoint without a detector (format 1) turns it off: thresholds and dwells of the
+     * sample that was running here say nothing about the loaded one */
+    if (sw)
+        e->sw = *sw;
+    else
+        memset(&e->sw, 0, sizeof e->sw);
+    rh_stress_report sr;
+    rh_meas_stress(e->meas, e->sim, &sr);
+    e->stats_strain0 = sr.strain_start;
+    e->prog_active = rh_sim_prog(e->sim)->kind != RH_PROG_IDLE;
+    e->paused = e->prog_active;
 }
 
 /* ---- peers ---- */
@@ -335,6 +392,49 @@ static void peer_unsubscribe_all(rhd_engine *e, rhd_peer *p)
         p->sub[k].on = 0;
     e->nsubs -= p->nsubs;
     p->nsubs = 0;
+}
+
+void rhd_engine_subscribe(rhd_engine *e, rhd_peer *p, int k, long every, double dstrain)
+{
+    rhd_sub *s = &p->sub[k];
+    if (!s->on) {
+        p->nsubs++;
+        e->nsubs++;
+    }
+    s->on = 1;
+    s->every = every;
+    s->dstrain = dstrain;
+    s->last_strain = rhd_engine_strain(e);
+}
+
+long rhd_engine_unsubscribe(rhd_engine *e, rhd_peer *p, int only)
+{
+    long n = 0;
+    for (int k = 0; k < RHD_MAX_STREAMS; k++) {
+        if ((only >= 0 && k != only) || !p->sub[k].on) continue;
+        p->sub[k].on = 0;
+        p->nsubs--;
+        e->nsubs--;
+        n++;
+    }
+    return n;
+}
+
+void rhd_engine_wait(rhd_engine *e, rhd_peer *p)
+{
+    (void)e;
+    p->waiting = 1;
+}
+
+void rhd_engine_close_peer(rhd_engine *e, rhd_peer *p)
+{
+    p->closing = 1;
+    rhd_engine_send(e, p->id, RHD_OUT_CLOSE, NULL, 0);
+}
+
+void rhd_engine_request_exit(rhd_engine *e)
+{
+    e->exiting = 1;
 }
 
 static void peer_remove(rhd_engine *e, uint64_t id)
@@ -576,7 +676,7 @@ static void halt(rhd_engine *e, int rc)
     proto_end(&o);
     rhd_engine_broadcast(e, &o);
     rhd_log("unstable at step %ld: %s", rhd_engine_step(e), e->trouble);
-    rhd_answer_waits(e, 0, 1);
+    answer_waits(e, 0, 1);
 }
 
 static void finished(rhd_engine *e, int kind)
@@ -595,7 +695,7 @@ static void finished(rhd_engine *e, int kind)
     proto_end(&o);
     rhd_engine_broadcast(e, &o);
     rhd_log("programme finished at step %ld", rhd_engine_step(e));
-    rhd_answer_waits(e, 1, 0);
+    answer_waits(e, 1, 0);
 }
 
 static void step(rhd_engine *e)
@@ -608,8 +708,8 @@ static void step(rhd_engine *e)
         return;
     }
     rh_meas_update(e->meas, e->sim);
-    rhd_stress_after_step(e);
-    rhd_files_after_step(e);
+    for (const rhd_hook *h = rhd_hooks(); h->name; h++)
+        if (h->after_step) h->after_step(e);
     if (e->nsubs) post_records(e);
     if (rc == 1) finished(e, kind);
 }
@@ -617,8 +717,9 @@ static void step(rhd_engine *e)
 static void engine_exit(rhd_engine *e)
 {
     batch_send_all(e);
-    rhd_files_shutdown(e);
-    rhd_answer_waits(e, 0, 0);
+    for (const rhd_hook *h = rhd_hooks(); h->name; h++)
+        if (h->shutdown) h->shutdown(e);
+    answer_waits(e, 0, 0);
     char buf[256];
     proto_out o;
     proto_out_init_fixed(&o, buf, sizeof buf);
@@ -646,7 +747,9 @@ void rhd_engine_main(void *arg)
             release_held(e);
         } else if (atomic_load_explicit(&e->q->in_count, memory_order_acquire) == 0) {
             batch_send_all(e);
-            rhd_files_idle(e); /* pending recorded samples reach the file before we sleep */
+            /* pending recorded samples reach the file before we sleep */
+            for (const rhd_hook *h = rhd_hooks(); h->name; h++)
+                if (h->idle) h->idle(e);
             rhd_inbox_wait(e->q);
         }
     }
