@@ -547,14 +547,11 @@ int rhd_cmd_import_lammps(rhd_call *c)
         rh_sim_view(e->sim, &ov);
         char why[128];
         rh_sim_set_rate(fresh, ov.gdot, why, sizeof why);
-        int threads = rh_sim_set_threads(fresh, e->cfg->threads);
         if ((rc = rh_lammps_read(fresh, path, c->why, sizeof c->why)) < 0) {
             rh_sim_free(fresh);
             return unpath(c, rc, path, name);
         }
-        e->threads = threads;
-        rh_sim_free(e->sim);
-        e->sim = fresh;
+        rhd_engine_replace_sim(e, fresh); /* the daemon's threads set on it there */
     } else if ((rc = rh_lammps_read(e->sim, path, c->why, sizeof c->why)) < 0) {
         return unpath(c, rc, path, name);
     }
