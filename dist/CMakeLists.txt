@@ -37,6 +37,9 @@ endforeach()
 # the campaigns of docs/reproduction.md, as examples of the format
 file(GLOB campaigns CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/campaigns/*.txt)
 install(FILES ${campaigns} DESTINATION ${CMAKE_INSTALL_DATADIR}/rheod/campaigns)
+# the Python client (docs/python.md): one standard-library module, found with
+# PYTHONPATH=PREFIX/share/rheod/python
+install(FILES ${PROJECT_SOURCE_DIR}/client/python/rheod.py DESTINATION ${CMAKE_INSTALL_DATADIR}/rheod/python)
 rheod_rel(RHEOD_REL_DATADIR ${CMAKE_INSTALL_BINDIR} ${CMAKE_INSTALL_DATADIR})
 configure_file(rheod-script.in ${PROJECT_BINARY_DIR}/dist/rheod-script @ONLY)
 install(PROGRAMS ${PROJECT_BINARY_DIR}/dist/rheod-script DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -108,6 +108,14 @@ DL_BIN=$P/bin
 dl_check "the installed daemon starts" dl_start || dl_finish
 dl_check "a protocol script talks to it through the installed rheoctl" \
     env -u RHEOCTL PATH=/usr/bin:/bin bash -c ". '$P/share/rheod/protocols/common.sh'; CONN=(--socket '$DL_SOCK'); connect"
+if command -v python3 >/dev/null; then
+    dl_check "the installed Python client talks to it (status state)" \
+        env PYTHONPATH="$P/share/rheod/python" python3 -c "import sys, rheod
+with rheod.Client(sys.argv[1]) as c:
+    sys.exit(0 if 'state' in c.cmd('status') else 1)" "$DL_SOCK"
+else
+    dl_note "no python3: the installed Python client is not tried"
+fi
 
 dl_oneshot help | grep '^# ' >"$DL_TMP/help.lines"
 awk '{print $2}' "$DL_TMP/help.lines" | sort >"$DL_TMP/names.help"
