@@ -28,8 +28,10 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
+#include <pwd.h>
 #include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "error.h"
 #include "state.h"
@@ -134,6 +136,17 @@ static int attr_strs(hid_t obj, const char *name, const char *const *v, int n)
     return ok ? 0 : RH_EIO;
 }
 
+/* A parameter's unit: the table's, but for the dashpots, whose coefficient is a force per
+ * velocity (k_n tau) with dashpot=plain and a rate (tau-1) with dashpot=reduced, where it
+ * is multiplied by the reduced mass. */
+static const char *param_unit(const rh_param_desc *d, const rh_params *p)
+{
+    if ((strcmp(d->name, "gn") == 0 || strcmp(d->name, "gt") == 0) &&
+        p->dashpot == RH_DASHPOT_REDUCED)
+        return "tau-1";
+    return d->unit;
+}
+
 int rh_h5__param_write(hid_t g, const rh_param_desc *d, const rh_params *p)
 {
     const char *base = (const char *)p + d->offset;
@@ -159,7 +172,8 @@ int rh_h5__param_write(hid_t g, const rh_param_desc *d, const rh_params *p)
              H5Dwrite(ds, l ? H5T_NATIVE_LONG : H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
                       base) >= 0;
     }
-    if (ok && d->unit && *d->unit) ok = rh_h5__attr_str(ds, "unit", d->unit) == 0;
+    const char *unit = param_unit(d, p);
+    if (ok && unit && *unit) ok = rh_h5__attr_str(ds, "unit", unit) == 0;
     if (ok && d->help) ok = rh_h5__attr_str(ds, "help", d->help) == 0;
     if (ds >= 0 && H5Dclose(ds) < 0) ok = 0;
     if (t >= 0) H5Tclose(t);
@@ -173,8 +187,9 @@ enum src {
     SRC_OBS_D,  /* a double of rh_obs at `off` */
     SRC_OBS_L,  /* a long of rh_obs at `off` */
     SRC_TENSOR, /* the pressure tensor [[pxx, pxy], [pyx, pyy]] */
-    SRC_EDGES,  /* [L, L] */
+    SRC_EDGES,  /* the box vectors as rows: [[L, 0], [offset, L]] */
     SRC_POS,    /* [N][2] by tag */
+    SRC_IMAGE,  /* [N][2] by tag: periodic image counts (int64 in memory) */
     SRC_VEL,    /* [N][2] by tag */
     SRC_OMEGA,  /* [N] by tag */
 };
@@ -220,6 +235,11 @@ struct rh_h5md {
     long logwritten; /* bytes of text in the file */
     long loglines;   /* lines in the file */
     double *frame;   /* N doubles * 2 scratch for sorting by tag */
+    /* periodic images (with positions): each particle's unwrapped position at the last
+     * sample, by tag ([N][2]), and the box and strain it was taken at */
+    double *unwrapped;
+    double prev_L, prev_strain;
+    int have_prev;
     int rc;
     int io_failed;     /* a write failed: the file is not touched again */
     int fd;            /* the file's descriptor (HDF5's), -1 where nothing can be reserved */
@@ -313,9 +333,10 @@ static void add(rh_h5md *r, const char *path, const char *unit, const char *desc
         e->rank = 2, e->shape[0] = 2, e->shape[1] = 2;
         break;
     case SRC_EDGES:
-        e->rank = 1, e->shape[0] = 2;
+        e->rank = 2, e->shape[0] = 2, e->shape[1] = 2;
         break;
     case SRC_POS:
+    case SRC_IMAGE:
     case SRC_VEL:
         e->rank = 2, e->shape[0] = (hsize_t)r->n, e->shape[1] = 2;
         break;
@@ -341,7 +362,10 @@ static void plan(rh_h5md *r, unsigned what)
     add(r, "observables/lees_edwards_offset", "d",
         "x shift of the periodic image above the box (Lees-Edwards), in [0, L)", SRC_OBS_D,
         OBS(offset));
-    add(r, "particles/all/box/edges", "d", NULL, SRC_EDGES, 0);
+    add(r, "particles/all/box/edges", "d",
+        "the box vectors as rows, [[L, 0], [offset, L]]: the image above is shifted by "
+        "lees_edwards_offset (LAMMPS's tilt xy)",
+        SRC_EDGES, 0);
     if (what & RH_REC_STRESS) {
         add(r, "observables/shear_stress", "k_n", "sigma_xy = -P_xy", SRC_OBS_D, OBS(sxy));
         add(r, "observables/pressure", "k_n", "p = (P_xx + P_yy)/2", SRC_OBS_D, OBS(p));
@@ -352,21 +376,21 @@ static void plan(rh_h5md *r, unsigned what)
             0);
     }
     if (what & RH_REC_ENERGY) {
-        add(r, "observables/energy/kinetic", "k_n d2", "translational, relative to the affine flow",
+        add(r, "observables/energy/kinetic", "k_n d+2", "translational, relative to the affine flow",
             SRC_OBS_D, OBS(ekin));
-        add(r, "observables/energy/rotational", "k_n d2", NULL, SRC_OBS_D, OBS(erot));
-        add(r, "observables/energy/elastic", "k_n d2", "normal + tangential springs", SRC_OBS_D,
+        add(r, "observables/energy/rotational", "k_n d+2", NULL, SRC_OBS_D, OBS(erot));
+        add(r, "observables/energy/elastic", "k_n d+2", "normal + tangential springs", SRC_OBS_D,
             OBS(eel));
-        add(r, "observables/energy/total", "k_n d2", NULL, SRC_OBS_D, OBS(etot));
-        add(r, "observables/energy/power", "k_n d2 tau-1", "work rate of the driving", SRC_OBS_D,
+        add(r, "observables/energy/total", "k_n d+2", NULL, SRC_OBS_D, OBS(etot));
+        add(r, "observables/energy/power", "k_n d+2 tau-1", "work rate of the driving", SRC_OBS_D,
             OBS(power));
-        add(r, "observables/energy/dissipation_drag", "k_n d2 tau-1", NULL, SRC_OBS_D,
+        add(r, "observables/energy/dissipation_drag", "k_n d+2 tau-1", NULL, SRC_OBS_D,
             OBS(diss_drag));
-        add(r, "observables/energy/dissipation_dashpot", "k_n d2 tau-1", NULL, SRC_OBS_D,
+        add(r, "observables/energy/dissipation_dashpot", "k_n d+2 tau-1", NULL, SRC_OBS_D,
             OBS(diss_dashpot));
-        add(r, "observables/energy/dissipation_friction", "k_n d2 tau-1", "Coulomb slip", SRC_OBS_D,
+        add(r, "observables/energy/dissipation_friction", "k_n d+2 tau-1", "Coulomb slip", SRC_OBS_D,
             OBS(diss_fric));
-        add(r, "observables/energy/velocity_fluctuation", "d2 tau-2",
+        add(r, "observables/energy/velocity_fluctuation", "d+2 tau-2",
             "<|u|^2>, u the velocity relative to the affine flow", SRC_OBS_D, OBS(dv2));
     }
     if (what & RH_REC_CONTACTS) {
@@ -379,8 +403,13 @@ static void plan(rh_h5md *r, unsigned what)
         add(r, "observables/contacts/max_overlap", NULL,
             "largest overlap / smaller radius of its pair", SRC_OBS_D, OBS(max_overlap));
     }
-    if (what & RH_REC_POSITIONS)
-        add(r, "particles/all/position", "d", "wrapped into [0, L)^2, index = tag", SRC_POS, 0);
+    if (what & RH_REC_POSITIONS) {
+        add(r, "particles/all/position", "d", "wrapped into the box [0, L)^2, index = tag",
+            SRC_POS, 0);
+        add(r, "particles/all/image", NULL,
+            "periodic image (ix, iy): unwrapped position = position + ix edges[0] + iy edges[1]",
+            SRC_IMAGE, 0);
+    }
     if (what & RH_REC_VELOCITIES) {
         add(r, "particles/all/velocity", "d tau-1", "lab frame (includes the affine flow)", SRC_VEL,
             0);
@@ -449,6 +478,53 @@ static int write_static(hid_t g, const char *name, const double *by_tag, long n,
     return ok ? 0 : RH_EIO;
 }
 
+/* particles/all/species [N] i32 by tag: 0 for the small disks, 1 for the large, split at
+ * the middle of the smallest and the largest radius (all 0 when all radii are equal). */
+static int write_species(hid_t g, const rh_view *v)
+{
+    double lo = INFINITY, hi = -INFINITY;
+    for (long i = 0; i < v->n; i++) {
+        if (v->rad[i] < lo) lo = v->rad[i];
+        if (v->rad[i] > hi) hi = v->rad[i];
+    }
+    int32_t *sp_by_tag = malloc((size_t)v->n * sizeof *sp_by_tag);
+    if (!sp_by_tag) return RH_ENOMEM;
+    for (long i = 0; i < v->n; i++)
+        sp_by_tag[v->tag[i]] = hi > lo && v->rad[i] > 0.5 * (lo + hi);
+    hsize_t dims[1] = {(hsize_t)v->n};
+    hid_t sp = H5Screate_simple(1, dims, NULL), d = H5I_INVALID_HID;
+    char desc[160];
+    snprintf(desc, sizeof desc, "0: small disks (radius %.17g d), 1: large (radius %.17g d)",
+             lo, hi);
+    int ok =
+        sp >= 0 &&
+        (d = H5Dcreate2(g, "species", H5T_STD_I32LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)) >=
+            0 &&
+        H5Dwrite(d, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, sp_by_tag) >= 0 &&
+        rh_h5__attr_str(d, "description", desc) == 0;
+    if (d >= 0 && H5Dclose(d) < 0) ok = 0;
+    if (sp >= 0) H5Sclose(sp);
+    free(sp_by_tag);
+    return ok ? 0 : RH_EIO;
+}
+
+/* h5md/author/name: the name the caller gave, else $USER, else the login name of the
+ * process's user, else "rheod". */
+static const char *author_name(const char *given, char *buf, size_t len)
+{
+    if (given && *given) return given;
+    const char *user = getenv("USER");
+    if (user && *user) return user;
+    struct passwd pw, *res = NULL;
+    char pwbuf[1024];
+    if (getpwuid_r(getuid(), &pw, pwbuf, sizeof pwbuf, &res) == 0 && res && res->pw_name &&
+        *res->pw_name) {
+        snprintf(buf, len, "%s", res->pw_name);
+        return buf;
+    }
+    return "rheod";
+}
+
 static const char *what_names(unsigned what, char *buf, size_t len)
 {
     static const char *names[] = {"stress", "energy", "positions", "velocities", "contacts"};
@@ -484,9 +560,10 @@ static int build(rh_h5md *r, const rh_sim *s, const rh_h5md_opts *o, unsigned wh
     TRY((g = mk_group(f, "h5md")) >= 0, "h5md");
     TRY(attr_num(g, "version", H5T_STD_I32LE, H5T_NATIVE_INT, 2, version) == 0, "h5md");
     CLOSE_G();
-    const char *author = o->author ? o->author : getenv("USER");
+    char login[256];
     TRY((g = mk_group(f, "h5md/author")) >= 0, "h5md/author");
-    TRY(rh_h5__attr_str(g, "name", author && *author ? author : "unknown") == 0, "h5md/author");
+    TRY(rh_h5__attr_str(g, "name", author_name(o->author, login, sizeof login)) == 0,
+        "h5md/author");
     CLOSE_G();
     TRY((g = mk_group(f, "h5md/creator")) >= 0, "h5md/creator");
     TRY(rh_h5__attr_str(g, "name", "rheod") == 0, "h5md/creator");
@@ -495,8 +572,8 @@ static int build(rh_h5md *r, const rh_sim *s, const rh_h5md_opts *o, unsigned wh
     TRY((g = mk_group(f, "h5md/modules/units")) >= 0, "h5md/modules/units");
     TRY(attr_num(g, "version", H5T_STD_I32LE, H5T_NATIVE_INT, 2, uversion) == 0, "units");
     TRY(rh_h5__attr_str(g, "system",
-                        "rheod reduced units: d, rho d2, k_n (tau = sqrt(rho "
-                        "d2/k_n))") == 0,
+                        "rheod reduced units: length d (the small diameter), mass rho d+2, "
+                        "stiffness k_n; time tau = sqrt(rho d+2 / k_n)") == 0,
         "units");
     CLOSE_G();
 
@@ -506,8 +583,10 @@ static int build(rh_h5md *r, const rh_sim *s, const rh_h5md_opts *o, unsigned wh
     TRY(attr_num(g, "dimension", H5T_STD_I32LE, H5T_NATIVE_INT, 0, &dim) == 0, "box");
     TRY(attr_strs(g, "boundary", periodic, 2) == 0, "box");
     TRY(rh_h5__attr_str(g, "lees_edwards",
-                        "sheared in x along y: the image above is shifted by "
-                        "observables/lees_edwards_offset and moves with shear_rate * L") == 0,
+                        "sheared in x along y (Lees-Edwards): the image above is shifted by "
+                        "observables/lees_edwards_offset, in [0, L), which moves with "
+                        "shear_rate * L; edges holds it as the tilt: rows (L, 0), (offset, L)") ==
+            0,
         "box");
     CLOSE_G();
     rh_view v;
@@ -519,15 +598,19 @@ static int build(rh_h5md *r, const rh_sim *s, const rh_h5md_opts *o, unsigned wh
     TRY(write_static(g, "radius", by_tag, v.n, "d") == 0, "particles/all/radius");
     for (long i = 0; i < v.n; i++)
         by_tag[v.tag[i]] = s->mass[i];
-    TRY(write_static(g, "mass", by_tag, v.n, "rho d2") == 0, "particles/all/mass");
+    TRY(write_static(g, "mass", by_tag, v.n, "rho d+2") == 0, "particles/all/mass");
+    TRY(write_species(g, &v) == 0, "particles/all/species");
     CLOSE_G();
 
     /* the elements; the first one owns step and time */
     for (int k = 0; k < r->nel && ok; k++) {
         elem *e = &r->el[k];
         TRY((g = mk_group(f, e->path)) >= 0, e->path);
-        int particle = e->src == SRC_POS || e->src == SRC_VEL || e->src == SRC_OMEGA;
-        hid_t ft = e->src == SRC_OBS_L ? H5T_STD_I64LE : H5T_IEEE_F64LE;
+        int particle = e->src == SRC_POS || e->src == SRC_IMAGE || e->src == SRC_VEL ||
+                       e->src == SRC_OMEGA;
+        hid_t ft = e->src == SRC_OBS_L   ? H5T_STD_I64LE
+                   : e->src == SRC_IMAGE ? H5T_STD_I32LE
+                                         : H5T_IEEE_F64LE;
         TRY((e->value = mk_series(g, "value", ft, e->rank, e->shape, particle, o->deflate)) >= 0,
             e->path);
         if (e->unit) TRY(rh_h5__attr_str(e->value, "unit", e->unit) == 0, e->path);
@@ -586,6 +669,7 @@ static void free_rec(rh_h5md *r)
     free(r->logbuf);
     free(r->logsteps);
     free(r->frame);
+    free(r->unwrapped);
     free(r);
 }
 
@@ -702,7 +786,8 @@ int rh_h5md_open(rh_h5md **out, const char *path, const rh_sim *s, const rh_h5md
     r->cur_step = rh_sim_obs(s)->step;
     r->last_flush = now_s();
     r->frame = calloc((size_t)r->n * 2, sizeof(double));
-    if (!r->frame) {
+    if (what & RH_REC_POSITIONS) r->unwrapped = calloc((size_t)r->n * 2, sizeof(double));
+    if (!r->frame || (what & RH_REC_POSITIONS && !r->unwrapped)) {
         free_rec(r);
         return RH_ENOMEM;
     }
@@ -767,6 +852,40 @@ static size_t pending_bytes(const rh_h5md *r)
     return b * (size_t)r->pending + r->loglen;
 }
 
+/* The periodic image of every particle at this sample, by tag, into img[N][2] (and the
+ * unwrapped positions kept for the next one).  The box's rows are a = (L, 0) and b =
+ * (offset, L), so the unwrapped position is u = r + ix a + iy b.  The core does not count
+ * crossings; they are found here, at the samples only, from the last sample's unwrapped
+ * position moved with the flow: u' = s u + (dgamma s u_y, 0), s the box's change of scale
+ * (set-phi) and dgamma the strain since.  The image is the one that puts r nearest to u'.
+ * This assumes that between two samples no particle moves more than half a box away from
+ * where the affine flow takes it (at a sample interval of 1 tau a disk would need a speed
+ * relative to the flow of L/2 per tau); the offset's wrap into [0, L) is absorbed in ix. */
+static void track_images(rh_h5md *r, const rh_view *v, double strain, int64_t *img)
+{
+    const double L = v->L, off = v->offset;
+    const double sc = r->have_prev ? L / r->prev_L : 1.0;
+    const double dg = r->have_prev ? strain - r->prev_strain : 0.0;
+    double *u = r->unwrapped;
+    for (long j = 0; j < v->n; j++) {
+        const long g = v->tag[j];
+        const double x = v->x[j], y = v->y[j];
+        double ix = 0.0, iy = 0.0;
+        if (r->have_prev) {
+            const double uy = sc * u[2 * g + 1], ux = sc * u[2 * g] + dg * uy;
+            iy = nearbyint((uy - y) / L);
+            ix = nearbyint((ux - x - iy * off) / L);
+        }
+        u[2 * g] = x + ix * L + iy * off;
+        u[2 * g + 1] = y + iy * L;
+        img[2 * g] = (int64_t)ix;
+        img[2 * g + 1] = (int64_t)iy;
+    }
+    r->prev_L = L;
+    r->prev_strain = strain;
+    r->have_prev = 1;
+}
+
 static int take_sample(rh_h5md *r, const rh_sim *s)
 {
     const rh_obs *o = rh_sim_obs(s);
@@ -797,7 +916,10 @@ static int take_sample(rh_h5md *r, const rh_sim *s)
             d[0] = o->pxx, d[1] = o->pxy, d[2] = o->pyx, d[3] = o->pyy;
             break;
         case SRC_EDGES:
-            d[0] = d[1] = v.L;
+            d[0] = v.L, d[1] = 0.0, d[2] = v.offset, d[3] = v.L;
+            break;
+        case SRC_IMAGE:
+            track_images(r, &v, o->strain, (int64_t *)(void *)dst);
             break;
         case SRC_POS:
             for (long j = 0; j < v.n; j++) {
@@ -858,7 +980,8 @@ static int batch(rh_h5md *r)
     if (k > 0) {
         for (int i = 0; i < r->nel && ok; i++) {
             elem *e = &r->el[i];
-            hid_t mt = e->src == SRC_OBS_L ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE;
+            hid_t mt = e->src == SRC_OBS_L || e->src == SRC_IMAGE ? H5T_NATIVE_INT64
+                                                                  : H5T_NATIVE_DOUBLE;
             ok = write_rows(e->value, e->rank, e->shape, at, k, mt, e->buf) == 0 &&
                  H5Dflush(e->value) >= 0;
         }

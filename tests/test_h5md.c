@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <pwd.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -210,6 +211,127 @@ static int have_tool(const char *name)
 
 /* ---- layout ---- */
 
+/* Whether attribute `name` of obj is what H5MD 1.1 asks for a `unit`: a scalar,
+ * fixed-length ASCII string. */
+static int attr_is_fixed_ascii(hid_t f, const char *obj, const char *name)
+{
+    if (H5Aexists_by_name(f, obj, name, H5P_DEFAULT) <= 0) return 0;
+    hid_t a = H5Aopen_by_name(f, obj, name, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t t = H5Aget_type(a), sp = H5Aget_space(a);
+    int ok = H5Tget_class(t) == H5T_STRING && H5Tis_variable_str(t) == 0 &&
+             H5Tget_cset(t) == H5T_CSET_ASCII && H5Sget_simple_extent_type(sp) == H5S_SCALAR;
+    H5Sclose(sp), H5Tclose(t), H5Aclose(a);
+    return ok;
+}
+
+/* The sheared box, the images and the species of the layout recording (T samples). */
+static void layout_box_species(hid_t f, long T)
+{
+    double *edges = calloc((size_t)T * 4, sizeof *edges), *off = calloc((size_t)T, sizeof *off);
+    int ok = read_all(f, "particles/all/box/edges/value", H5T_NATIVE_DOUBLE, edges) == 0 &&
+             read_all(f, "observables/lees_edwards_offset/value", H5T_NATIVE_DOUBLE, off) == 0;
+    int tilt = ok, moved = 0;
+    for (long t = 0; ok && t < T; t++) {
+        const double *e = edges + 4 * t;
+        if (!(e[0] > 0 && e[1] == 0 && e[2] == off[t] && e[3] == e[0])) tilt = 0;
+        if (t > 0 && off[t] != off[0]) moved = 1;
+    }
+    CHECK(tilt && moved, "box/edges/value[t] = [[L, 0], [offset(t), L]] in all %ld frames, "
+                         "the tilt moving with the shear (%.6g .. %.6g)",
+          T, off[0], off[T - 1]);
+    free(edges), free(off);
+
+    /* image: int32, and position + image . edges continuous between frames */
+    hid_t ds = H5Dopen2(f, "particles/all/image/value", H5P_DEFAULT), ty = H5Dget_type(ds);
+    CHECK(H5Tget_class(ty) == H5T_INTEGER && H5Tget_size(ty) == 4,
+          "particles/all/image/value is a 32-bit integer dataset");
+    H5Tclose(ty), H5Dclose(ds);
+    double *pos = calloc((size_t)T * N * 2, sizeof *pos), *ed = calloc((size_t)T * 4, sizeof *ed);
+    int *img = calloc((size_t)T * N * 2, sizeof *img);
+    read_all(f, "particles/all/position/value", H5T_NATIVE_DOUBLE, pos);
+    read_all(f, "particles/all/image/value", H5T_NATIVE_INT, img);
+    read_all(f, "particles/all/box/edges/value", H5T_NATIVE_DOUBLE, ed);
+    double jump = 0;
+    for (long t = 1; t < T; t++)
+        for (long i = 0; i < N; i++) {
+            double u[2][2];
+            for (int k = 0; k < 2; k++) {
+                long tt = t - 1 + k, q = (tt * N + i) * 2;
+                const double *e = ed + 4 * tt;
+                u[k][0] = pos[q] + img[q] * e[0] + img[q + 1] * e[2];
+                u[k][1] = pos[q + 1] + img[q] * e[1] + img[q + 1] * e[3];
+            }
+            double dx = fabs(u[1][0] - u[0][0]), dy = fabs(u[1][1] - u[0][1]);
+            if (dx > jump) jump = dx;
+            if (dy > jump) jump = dy;
+        }
+    CHECK(jump < 0.5, "unwrapped positions (position + image . edges) move at most %.3g d "
+                      "between frames",
+          jump);
+    free(pos), free(ed), free(img);
+
+    /* species by radius */
+    double rad[N];
+    int sp[N], sok = read_all(f, "particles/all/radius", H5T_NATIVE_DOUBLE, rad) == 0 &&
+                     read_all(f, "particles/all/species", H5T_NATIVE_INT, sp) == 0;
+    int small = 0, large = 0;
+    for (long i = 0; sok && i < N; i++) {
+        if (sp[i] == 0 && rad[i] == 0.5) small++;
+        else if (sp[i] == 1 && rad[i] == 0.7) large++;
+        else sok = 0;
+    }
+    CHECK(sok && small > 0 && large > 0 && small + large == N,
+          "particles/all/species: 0 for the %d small disks, 1 for the %d large", small, large);
+
+    CHECK(attr_is_fixed_ascii(f, "particles/all/position/value", "unit") &&
+              attr_is_fixed_ascii(f, "observables/strain/time", "unit") &&
+              attr_is_fixed_ascii(f, "parameters/dt", "unit") &&
+              attr_is_fixed_ascii(f, "h5md/author", "name"),
+          "unit and author attributes are scalar fixed-length ASCII strings (H5MD 1.1)");
+    char u[64] = "";
+    int uok = 1;
+    static const char *const want[][2] = {{"dt", "tau"},       {"zeta", "k_n tau"},
+                                          {"gn", "k_n tau"},   {"gt", "k_n tau"},
+                                          {"inertia", "1"},    {"r_small", "d"},
+                                          {"density", "rho"}};
+    for (size_t k = 0; k < sizeof want / sizeof *want; k++) {
+        char path[64];
+        snprintf(path, sizeof path, "parameters/%s", want[k][0]);
+        if (attr_str(f, path, "unit", u, sizeof u) != 0 || strcmp(u, want[k][1]) != 0) {
+            printf("     %s: unit '%s', expected '%s'\n", path, u, want[k][1]);
+            uok = 0;
+        }
+    }
+    CHECK(uok, "parameter units: dt in tau, zeta, gn, gt (dashpot=plain) in k_n tau");
+}
+
+/* h5md/author/name without a name given and without $USER: the login name, else "rheod". */
+static void author_fallback(void)
+{
+    char path[600], why[256], buf[256] = "";
+    snprintf(path, sizeof path, "%s/author.h5", dir);
+    rh_sim *s = make();
+    rh_h5md_opts o;
+    rh_h5md_opts_default(&o);
+    const char *user = getenv("USER");
+    char *saved = user ? strdup(user) : NULL;
+    setenv("USER", "", 1);
+    rh_h5md *r;
+    int rc = rh_h5md_open(&r, path, s, &o, why, sizeof why);
+    if (rc == 0) rc = rh_h5md_close(r, why, sizeof why);
+    if (saved) setenv("USER", saved, 1);
+    else unsetenv("USER");
+    free(saved);
+    struct passwd *pw = getpwuid(getuid());
+    const char *want = pw && pw->pw_name && *pw->pw_name ? pw->pw_name : "rheod";
+    hid_t f = rc == 0 ? H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT) : H5I_INVALID_HID;
+    CHECK(f >= 0 && attr_str(f, "h5md/author", "name", buf, sizeof buf) == 0 &&
+              strcmp(buf, want) == 0,
+          "author with $USER empty: the login name '%s' (got '%s')", want, buf);
+    if (f >= 0) H5Fclose(f);
+    rh_sim_free(s);
+}
+
 static void layout(void)
 {
     char path[600], why[256];
@@ -288,7 +410,9 @@ static void layout(void)
         {"particles/all/position/value", 3, N, 2, "d"},
         {"particles/all/velocity/value", 3, N, 2, "d tau-1"},
         {"particles/all/angular_velocity/value", 2, N, 0, "tau-1"},
-        {"particles/all/box/edges/value", 2, 2, 0, "d"},
+        {"particles/all/image/value", 3, N, 2, NULL},
+        {"particles/all/image/step", 1, 0, 0, NULL},
+        {"particles/all/box/edges/value", 3, 2, 2, "d"},
         {"observables/pressure_tensor/value", 3, 2, 2, "k_n"},
         {"observables/shear_stress/value", 1, 0, 0, "k_n"},
         {"observables/pressure/value", 1, 0, 0, "k_n"},
@@ -296,12 +420,12 @@ static void layout(void)
         {"observables/lees_edwards_offset/value", 1, 0, 0, "d"},
         {"observables/strain/value", 1, 0, 0, NULL},
         {"observables/shear_rate/value", 1, 0, 0, "tau-1"},
-        {"observables/energy/kinetic/value", 1, 0, 0, "k_n d2"},
-        {"observables/energy/rotational/value", 1, 0, 0, "k_n d2"},
-        {"observables/energy/elastic/value", 1, 0, 0, "k_n d2"},
-        {"observables/energy/total/value", 1, 0, 0, "k_n d2"},
-        {"observables/energy/power/value", 1, 0, 0, "k_n d2 tau-1"},
-        {"observables/energy/dissipation_drag/value", 1, 0, 0, "k_n d2 tau-1"},
+        {"observables/energy/kinetic/value", 1, 0, 0, "k_n d+2"},
+        {"observables/energy/rotational/value", 1, 0, 0, "k_n d+2"},
+        {"observables/energy/elastic/value", 1, 0, 0, "k_n d+2"},
+        {"observables/energy/total/value", 1, 0, 0, "k_n d+2"},
+        {"observables/energy/power/value", 1, 0, 0, "k_n d+2 tau-1"},
+        {"observables/energy/dissipation_drag/value", 1, 0, 0, "k_n d+2 tau-1"},
         {"observables/contacts/count/value", 1, 0, 0, NULL},
         {"observables/contacts/coordination/value", 1, 0, 0, NULL},
         {"observables/contacts/sliding_fraction/value", 1, 0, 0, NULL},
@@ -330,6 +454,7 @@ static void layout(void)
     }
     CHECK(all, "%zu time-dependent datasets: shapes [T=%ld][...] and unit attributes right",
           sizeof shapes / sizeof *shapes, T);
+    layout_box_species(f, T);
     hsize_t d[3];
     CHECK(dims_of(f, "particles/all/radius", d) == 1 && d[0] == N &&
               dims_of(f, "particles/all/mass", d) == 1 && d[0] == N,
@@ -715,6 +840,7 @@ int main(void)
         return 1;
     }
     layout();
+    author_fallback();
     ref rf;
     rerun(&rf, 4 * 50);
     crashes(0, &rf);
