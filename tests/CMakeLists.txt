@@ -26,3 +26,6 @@ if(TEST test_slurm)
 endif()
 # needs a tmpfs mounted in a user namespace (unshare -rm); says so and exits 77 without one
 set_tests_properties(test_daemon_full_disk PROPERTIES SKIP_RETURN_CODE 77)
+# read recordings with Debian's python3-h5py / python3-mdanalysis (installed with apt-get when
+# missing, as root); where they cannot be had the tests say so and exit 77
+set_tests_properties(test_h5md_h5py test_h5md_mdanalysis PROPERTIES SKIP_RETURN_CODE 77)
