@@ -376,8 +376,8 @@ static void plan(rh_h5md *r, unsigned what)
             0);
     }
     if (what & RH_REC_ENERGY) {
-        add(r, "observables/energy/kinetic", "k_n d+2", "translational, relative to the affine flow",
-            SRC_OBS_D, OBS(ekin));
+        add(r, "observables/energy/kinetic", "k_n d+2",
+            "translational, relative to the affine flow", SRC_OBS_D, OBS(ekin));
         add(r, "observables/energy/rotational", "k_n d+2", NULL, SRC_OBS_D, OBS(erot));
         add(r, "observables/energy/elastic", "k_n d+2", "normal + tangential springs", SRC_OBS_D,
             OBS(eel));
@@ -388,8 +388,8 @@ static void plan(rh_h5md *r, unsigned what)
             OBS(diss_drag));
         add(r, "observables/energy/dissipation_dashpot", "k_n d+2 tau-1", NULL, SRC_OBS_D,
             OBS(diss_dashpot));
-        add(r, "observables/energy/dissipation_friction", "k_n d+2 tau-1", "Coulomb slip", SRC_OBS_D,
-            OBS(diss_fric));
+        add(r, "observables/energy/dissipation_friction", "k_n d+2 tau-1", "Coulomb slip",
+            SRC_OBS_D, OBS(diss_fric));
         add(r, "observables/energy/velocity_fluctuation", "d+2 tau-2",
             "<|u|^2>, u the velocity relative to the affine flow", SRC_OBS_D, OBS(dv2));
     }

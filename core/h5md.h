@@ -27,11 +27,12 @@
 typedef struct rh_h5md rh_h5md;
 
 /* What to record (bits of rh_h5md_opts.what).  The strain, the shear rate, the Lees-Edwards
- * image offset and the box edges are recorded always. */
+ * image offset and the box (edges: a 2 x 2 matrix whose tilt is the offset) are recorded
+ * always; radius, mass and species once. */
 enum {
     RH_REC_STRESS = 1 << 0,     /* shear stress, pressure, N1, pressure tensor */
     RH_REC_ENERGY = 1 << 1,     /* kinetic, rotational, elastic, total; power, dissipation */
-    RH_REC_POSITIONS = 1 << 2,  /* particles/all/position, by tag */
+    RH_REC_POSITIONS = 1 << 2,  /* particles/all/position and image, by tag */
     RH_REC_VELOCITIES = 1 << 3, /* particles/all/velocity and angular_velocity, by tag */
     RH_REC_CONTACTS = 1 << 4,   /* contact count, coordination, sliding fraction */
     RH_REC_ALL = (1 << 5) - 1,
@@ -46,7 +47,8 @@ typedef struct rh_h5md_opts {
     int overwrite;        /* 0: refuse an existing file; 1: replace it */
     int swmr;             /* 1 (default): SWMR writing, see above; 0: plain HDF5, earliest
                            * file format (opens without h5clear after a kill) */
-    const char *author;   /* h5md/author name; NULL: $USER, else "unknown" */
+    const char *author;   /* h5md/author name; NULL or "": $USER, else the login name
+                           * of the process's user, else "rheod" */
 } rh_h5md_opts;
 
 /* every 100, flush_every 0, flush_seconds 1.0, deflate 2, swmr 1, what stress|energy. */

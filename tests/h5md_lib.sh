@@ -28,7 +28,8 @@ h5_need() {
         H5_WHY="apt-get install $pkg failed: $(tail -n 1 "$log")"
         return 1
     fi
-    "$H5_PY" -c "import $module" 2> /dev/null || { H5_WHY="$pkg installed, but 'import $module' fails"; return 1; }
+    "$H5_PY" -c "import $module" 2> /dev/null ||
+        { H5_WHY="$pkg installed, but 'import $module' fails"; return 1; }
 }
 
 # 120 disks sheared at gdot = 0.1 for 1600 steps (strain 1.6: the offset passes L once),

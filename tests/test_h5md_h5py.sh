@@ -59,7 +59,8 @@ units = [(n, k, a) for n, k, a in strs if k == "unit"]
 fixed = [h5py.check_string_dtype(a.dtype) for n, k, a in strs]
 check(len(units) >= 20 and all(s is not None and s.length is not None and s.encoding == "ascii"
                                for s in fixed),
-      "all %d string attributes (%d units) are fixed-length ASCII strings" % (len(strs), len(units)))
+      "all %d string attributes (%d units) are fixed-length ASCII strings"
+      % (len(strs), len(units)))
 u = {n: f[n].attrs["unit"].decode() for n in ("parameters/dt", "parameters/zeta", "parameters/gn",
                                               "observables/energy/kinetic/value",
                                               "particles/all/velocity/value")}
@@ -78,7 +79,8 @@ check(sorted(set(sp.tolist())) == [0, 1] and np.all(rad[sp == 0] == rad.min())
 # unwrapped trajectories: u = r + ix a + iy b, with a, b the rows of edges
 pos = f["particles/all/position/value"][:T]
 img = f["particles/all/image/value"][:T]
-check(np.issubdtype(img.dtype, np.integer) and img.shape == pos.shape, "image/value: integers, [T][N][2]")
+check(np.issubdtype(img.dtype, np.integer) and img.shape == pos.shape,
+      "image/value: integers, [T][N][2]")
 unw = pos + np.einsum("tnk,tkd->tnd", img.astype(float), edges)
 step_w = np.abs(np.diff(pos, axis=0)).max()
 step_u = np.abs(np.diff(unw, axis=0)).max()

@@ -19,7 +19,8 @@ dl_stop
 
 rec=$DL_TMP/data/sheared.h5
 "$H5_PY" "$FLAT" "$rec" > "$DL_TMP/flat.txt" 2>&1
-dl_check "h5md-flat.py converts the recording: $(cat "$DL_TMP/flat.txt")" test -s "$DL_TMP/data/sheared.h5md"
+dl_check "h5md-flat.py converts the recording: $(cat "$DL_TMP/flat.txt")" \
+    test -s "$DL_TMP/data/sheared.h5md"
 "$H5_PY" "$FLAT" --no-units "$rec" "$DL_TMP/nounits.h5md" > /dev/null 2>&1
 dl_check "h5md-flat.py --no-units" test -s "$DL_TMP/nounits.h5md"
 "$H5_PY" "$FLAT" "$rec" "$rec" > "$DL_TMP/same.txt" 2>&1
