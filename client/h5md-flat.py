@@ -80,8 +80,8 @@ def convert(src, dst, units, lz):
     pa = f["particles/all"]
     have = [k for k in ("position", "velocity") if k in pa]
     if not have:
-        raise ValueError("%s holds no positions or velocities (recorded without "
-                         "what=positions or velocities): MDAnalysis needs one of them" % src)
+        raise ValueError("it holds no positions or velocities (recorded without "
+                         "what=positions or velocities): MDAnalysis needs one of them")
     first = pa[have[0]]
     T = first["step"].shape[0]
     N = first["value"].shape[1]

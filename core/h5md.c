@@ -852,29 +852,38 @@ static size_t pending_bytes(const rh_h5md *r)
     return b * (size_t)r->pending + r->loglen;
 }
 
-/* The periodic image of every particle at this sample, by tag, into img[N][2] (and the
- * unwrapped positions kept for the next one).  The box's rows are a = (L, 0) and b =
- * (offset, L), so the unwrapped position is u = r + ix a + iy b.  The core does not count
- * crossings; they are found here, at the samples only, from the last sample's unwrapped
- * position moved with the flow: u' = s u + (dgamma s u_y, 0), s the box's change of scale
- * (set-phi) and dgamma the strain since.  The image is the one that puts r nearest to u'.
- * This assumes that between two samples no particle moves more than half a box away from
- * where the affine flow takes it (at a sample interval of 1 tau a disk would need a speed
- * relative to the flow of L/2 per tau); the offset's wrap into [0, L) is absorbed in ix. */
-static void track_images(rh_h5md *r, const rh_view *v, double strain, int64_t *img)
+/* The integer nearest to v (halves away from zero), without a call into libm.  |v| stays
+ * far below 2^62: it counts boxes crossed. */
+static inline double nearest(double v)
 {
-    const double L = v->L, off = v->offset;
+    return (double)(int64_t)(v + (v < 0.0 ? -0.5 : 0.5));
+}
+
+/* The periodic image of every particle at this sample into img[N][2], from its position
+ * pos[N][2] (both by tag), and the unwrapped positions kept for the next one.  The box's
+ * rows are a = (L, 0) and b = (offset, L), so the unwrapped position is u = r + ix a + iy b.
+ * The core does not count crossings; they are found here, at the samples only, from the
+ * last sample's unwrapped position moved with the flow: u' = s u + (dgamma s u_y, 0), s the
+ * box's change of scale (set-phi) and dgamma the strain since.  The image is the one that
+ * puts r nearest to u'.  This assumes that between two samples no particle moves more than
+ * half a box away from where the affine flow takes it (at a sample interval of 1 tau a disk
+ * would need a speed relative to the flow of L/2 per tau); the offset's wrap into [0, L)
+ * is absorbed in ix.  In tag order, so that every array is read and written in sequence:
+ * 5 ns a disk measured here (N = 20000), 8.5 ns by slot with scattered accesses. */
+static void track_images(rh_h5md *r, const rh_view *v, double strain, const double *pos,
+                         int64_t *img)
+{
+    const double L = v->L, off = v->offset, inv = 1.0 / L;
     const double sc = r->have_prev ? L / r->prev_L : 1.0;
     const double dg = r->have_prev ? strain - r->prev_strain : 0.0;
     double *u = r->unwrapped;
-    for (long j = 0; j < v->n; j++) {
-        const long g = v->tag[j];
-        const double x = v->x[j], y = v->y[j];
+    for (long g = 0; g < v->n; g++) {
+        const double x = pos[2 * g], y = pos[2 * g + 1];
         double ix = 0.0, iy = 0.0;
         if (r->have_prev) {
             const double uy = sc * u[2 * g + 1], ux = sc * u[2 * g] + dg * uy;
-            iy = nearbyint((uy - y) / L);
-            ix = nearbyint((ux - x - iy * off) / L);
+            iy = nearest((uy - y) * inv);
+            ix = nearest((ux - x - iy * off) * inv);
         }
         u[2 * g] = x + ix * L + iy * off;
         u[2 * g + 1] = y + iy * L;
@@ -897,6 +906,7 @@ static int take_sample(rh_h5md *r, const rh_sim *s)
         goto nomem;
     r->pstep[k] = o->step;
     r->ptime[k] = o->time;
+    const double *pos = NULL; /* this sample's positions by tag: plan() puts them before image */
     for (int i = 0; i < r->nel; i++) {
         elem *e = &r->el[i];
         size_t bytes = e->per * 8;
@@ -919,13 +929,14 @@ static int take_sample(rh_h5md *r, const rh_sim *s)
             d[0] = v.L, d[1] = 0.0, d[2] = v.offset, d[3] = v.L;
             break;
         case SRC_IMAGE:
-            track_images(r, &v, o->strain, (int64_t *)(void *)dst);
+            track_images(r, &v, o->strain, pos, (int64_t *)(void *)dst);
             break;
         case SRC_POS:
             for (long j = 0; j < v.n; j++) {
                 d[2 * v.tag[j]] = v.x[j];
                 d[2 * v.tag[j] + 1] = v.y[j];
             }
+            pos = d;
             break;
         case SRC_VEL:
             for (long j = 0; j < v.n; j++) {
