@@ -509,7 +509,7 @@ static int write_species(hid_t g, const rh_view *v)
 }
 
 /* h5md/author/name: the name the caller gave, else $USER, else the login name of the
- * process's user, else "rheod". */
+ * process's user, else "unknown" (as the daemon's --author default). */
 static const char *author_name(const char *given, char *buf, size_t len)
 {
     if (given && *given) return given;
@@ -522,7 +522,7 @@ static const char *author_name(const char *given, char *buf, size_t len)
         snprintf(buf, len, "%s", res->pw_name);
         return buf;
     }
-    return "rheod";
+    return "unknown";
 }
 
 static const char *what_names(unsigned what, char *buf, size_t len)

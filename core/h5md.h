@@ -48,7 +48,7 @@ typedef struct rh_h5md_opts {
     int swmr;             /* 1 (default): SWMR writing, see above; 0: plain HDF5, earliest
                            * file format (opens without h5clear after a kill) */
     const char *author;   /* h5md/author name; NULL or "": $USER, else the login name
-                           * of the process's user, else "rheod" */
+                           * of the process's user, else "unknown" */
 } rh_h5md_opts;
 
 /* every 100, flush_every 0, flush_seconds 1.0, deflate 2, swmr 1, what stress|energy. */

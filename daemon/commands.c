@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "error.h"
+#include "log.h"
 
 const char *const RHD_ANY_KEY[] = {"*", NULL};
 
@@ -19,6 +20,7 @@ static const char *const k_corr[] = {"every", "bins", "width", NULL};
 static const char *const k_getcorr[] = {"xmin", NULL};
 static const char *const k_stress[] = {"strain", "steps", "time", "tau", "gamma", "max", NULL};
 static const char *const k_osc[] = {"amplitude", "freq", "cycles", "skip", NULL};
+static const char *const k_export[] = {"input", NULL};
 static const char *const k_switch[] = {"low", "high", "on", "smooth", "window", NULL};
 
 /* clang-format off */
@@ -80,10 +82,11 @@ static const rhd_cmd table[] = {
      "write a checkpoint of the sample, its programme, statistics and switch detector"},
     {"load", 1, 1, NULL, 0, rhd_cmd_load, "FILE",
      "replace the sample by a checkpoint's (the running one stays if that fails)"},
-    {"export-lammps", 1, 1, NULL, RHD_CMD_SAMPLE, rhd_cmd_export_lammps, "FILE",
-     "write the configuration as a LAMMPS data file"},
+    {"export-lammps", 1, 1, k_export, RHD_CMD_SAMPLE, rhd_cmd_export_lammps,
+     "FILE [input=FILE2]",
+     "write the configuration as a LAMMPS data file (and a LAMMPS input for rheod's model)"},
     {"import-lammps", 1, 1, NULL, 0, rhd_cmd_import_lammps, "FILE",
-     "take the configuration from a LAMMPS data file (same N)"},
+     "take the configuration, N and the shear offset from a LAMMPS data file"},
     /* stress control, oscillation, switching (cmd_stress.c) */
     {"set-stress", 1, 1, k_stress, RHD_CMD_SAMPLE, rhd_cmd_set_stress,
      "SIGMA [strain=S|steps=K|time=T] [tau=T] [gamma=G] [max=R]",
@@ -178,12 +181,14 @@ void rhd_dispatch(rhd_engine *e, rhd_peer *peer, const char *line, size_t len)
     if (rc == PROTO_EMPTY) rc = RH_EINVAL; /* the loop drops blank lines; be safe anyway */
     if (rc < 0) {
         rhd_reply_error(e, peer, rc, req->why);
+        rhd_log_err(peer->id, o->buf, o->len, line, len, NULL);
         return;
     }
     const rhd_cmd *cmd = rhd_command_find(req->name);
     if (!cmd) {
         proto_err(o, rh_err_word(RH_EUNKNOWN), "unknown command '%.40s' (try help)", req->name);
         send_reply(e, peer, o);
+        rhd_log_err(peer->id, o->buf, o->len, line, len, NULL);
         return;
     }
     rhd_call c = {.e = e, .peer = peer, .req = req, .out = o};
@@ -197,6 +202,7 @@ void rhd_dispatch(rhd_engine *e, rhd_peer *peer, const char *line, size_t len)
     if (rc < 0) {
         proto_out_reset(o);
         proto_err(o, rh_err_word(rc), "%s", c.why[0] ? c.why : rh_err_msg(rc));
+        rhd_log_err(peer->id, o->buf, o->len, line, len, NULL);
     }
     send_reply(e, peer, o);
     if (c.close_after) {

@@ -305,7 +305,7 @@ static void layout_box_species(hid_t f, long T)
     CHECK(uok, "parameter units: dt in tau, zeta, gn, gt (dashpot=plain) in k_n tau");
 }
 
-/* h5md/author/name without a name given and without $USER: the login name, else "rheod". */
+/* h5md/author/name without a name given and without $USER: the login name, else "unknown". */
 static void author_fallback(void)
 {
     char path[600], why[256], buf[256] = "";
@@ -323,7 +323,7 @@ static void author_fallback(void)
     else unsetenv("USER");
     free(saved);
     struct passwd *pw = getpwuid(getuid());
-    const char *want = pw && pw->pw_name && *pw->pw_name ? pw->pw_name : "rheod";
+    const char *want = pw && pw->pw_name && *pw->pw_name ? pw->pw_name : "unknown";
     hid_t f = rc == 0 ? H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT) : H5I_INVALID_HID;
     CHECK(f >= 0 && attr_str(f, "h5md/author", "name", buf, sizeof buf) == 0 &&
               strcmp(buf, want) == 0,
