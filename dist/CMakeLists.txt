@@ -40,6 +40,9 @@ install(FILES ${campaigns} DESTINATION ${CMAKE_INSTALL_DATADIR}/rheod/campaigns)
 # the Python client (docs/python.md): one standard-library module, found with
 # PYTHONPATH=PREFIX/share/rheod/python
 install(FILES ${PROJECT_SOURCE_DIR}/client/python/rheod.py DESTINATION ${CMAKE_INSTALL_DATADIR}/rheod/python)
+# the converter to the flat, 3-D padded H5MD that MDAnalysis reads (docs/files.md)
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/client/h5md-flat.py DESTINATION ${CMAKE_INSTALL_BINDIR}
+        RENAME rheod-h5md-flat)
 rheod_rel(RHEOD_REL_DATADIR ${CMAKE_INSTALL_BINDIR} ${CMAKE_INSTALL_DATADIR})
 configure_file(rheod-script.in ${PROJECT_BINARY_DIR}/dist/rheod-script @ONLY)
 install(PROGRAMS ${PROJECT_BINARY_DIR}/dist/rheod-script DESTINATION ${CMAKE_INSTALL_BINDIR})

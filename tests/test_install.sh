@@ -108,6 +108,11 @@ DL_BIN=$P/bin
 dl_check "the installed daemon starts" dl_start || dl_finish
 dl_check "a protocol script talks to it through the installed rheoctl" \
     env -u RHEOCTL PATH=/usr/bin:/bin bash -c ". '$P/share/rheod/protocols/common.sh'; CONN=(--socket '$DL_SOCK'); connect"
+if [ -x /usr/bin/python3 ] && /usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null; then
+    dl_check "the installed converter answers --help" sh -c "'$P/bin/rheod-h5md-flat' --help | grep -qi mdanalysis"
+else
+    dl_note "no python3 with h5py: the installed converter is not tried"
+fi
 if command -v python3 >/dev/null; then
     dl_check "the installed Python client talks to it (status state)" \
         env PYTHONPATH="$P/share/rheod/python" python3 -c "import sys, rheod
