@@ -26,6 +26,7 @@
 
 #include "sim.h"
 #include "state.h"
+#include "test_sample.h"
 #include "testutil.h"
 
 typedef struct {
@@ -62,10 +63,9 @@ static void run(double mu, int arm, int veval, double dt, budget *b)
     p.veval = veval;
     p.dt = 0.02;
     p.seed = 3;
-    rh_sim *s;
     char why[256];
-    if (rh_sim_new(&s, &p, why, sizeof why) < 0 || rh_sim_prepare(s, why, sizeof why) < 0 ||
-        rh_sim_set_rate(s, 1e-3, why, sizeof why) < 0) {
+    rh_sim *s = ts_make_p(&p, why, sizeof why);
+    if (!s || rh_sim_set_rate(s, 1e-3, why, sizeof why) < 0) {
         fprintf(stderr, "setup: %s\n", why);
         exit(2);
     }
@@ -132,30 +132,46 @@ static double series(const char *label, double mu, int arm, int veval, int with_
     return order_fit(DTS, err, 3);
 }
 
-int main(void)
+static void radius_predict(void)
 {
     budget b[3];
-    double err[3], ord;
-
-    ord = series("mu=1 arm=radius predict", 1.0, RH_ARM_RADIUS, RH_VEVAL_PREDICT, 0, b, err);
+    double err[3];
+    double ord = series("mu=1 arm=radius predict", 1.0, RH_ARM_RADIUS, RH_VEVAL_PREDICT, 0, b, err);
     CHECK(fabs(err[1]) < 2e-5 * b[1].gross && ord > 1.8 && ord < 2.3 && b[1].nslide > 1000,
           "budget, mu=1, arm=radius, predict: residual %.2e of %.3e at dt=0.01, order %.2f "
           "(want 2; %.1f%% of contacts sliding)",
           err[1], b[1].gross, ord, 100.0 * (double)b[1].nslide / (double)b[1].ncontact);
+}
 
-    ord = series("mu=1 arm=radius half   ", 1.0, RH_ARM_RADIUS, RH_VEVAL_HALF, 0, b, err);
+static void radius_half(void)
+{
+    budget b[3];
+    double err[3];
+    double ord = series("mu=1 arm=radius half   ", 1.0, RH_ARM_RADIUS, RH_VEVAL_HALF, 0, b, err);
     CHECK(fabs(err[1]) < 1e-4 * b[1].gross && ord > 0.8 && ord < 1.3,
           "budget, mu=1, arm=radius, half: residual %.2e at dt=0.01, order %.2f (LAMMPS's "
           "half-step velocities in the dashpots and drag: want 1)",
           err[1], ord);
+}
 
-    ord = series("mu=1 arm=contact predict", 1.0, RH_ARM_CONTACT, RH_VEVAL_PREDICT, 0, b, err);
+static void contact_predict(void)
+{
+    budget b[3];
+    double err[3];
+    double ord =
+        series("mu=1 arm=contact predict", 1.0, RH_ARM_CONTACT, RH_VEVAL_PREDICT, 0, b, err);
     CHECK(fabs(err[1]) < 2e-5 * b[1].gross && ord > 1.8 && ord < 2.3,
           "budget, mu=1, arm=contact (default), predict: residual %.2e of %.3e at dt=0.01, "
           "order %.2f (want 2)",
           err[1], b[1].gross, ord);
+}
 
-    ord = series("mu=1 arm=granular pred.", 1.0, RH_ARM_GRANULAR, RH_VEVAL_PREDICT, 1, b, err);
+static void granular_predict(void)
+{
+    budget b[3];
+    double err[3];
+    double ord =
+        series("mu=1 arm=granular pred.", 1.0, RH_ARM_GRANULAR, RH_VEVAL_PREDICT, 1, b, err);
     CHECK(fabs(err[1]) < 2e-5 * b[1].gross && ord > 1.8 && ord < 2.3,
           "budget, mu=1, arm=granular, predict: closes once the arm channel is counted: "
           "residual %.2e at dt=0.01, order %.2f",
@@ -164,8 +180,14 @@ int main(void)
           "arm=granular: the torque-arm/slip mismatch does work %.3e over t=20 (%.2e of the "
           "gross flow; without it the budget misses by %.3e at every dt)",
           b[2].arm, b[2].arm / b[2].gross, b[2].res);
+}
 
-    ord = series("mu=0 predict           ", 0.0, RH_ARM_CONTACT, RH_VEVAL_PREDICT, 0, b, err);
+static void frictionless(void)
+{
+    budget b[3];
+    double err[3];
+    double ord =
+        series("mu=0 predict           ", 0.0, RH_ARM_CONTACT, RH_VEVAL_PREDICT, 0, b, err);
     long nz = b[0].fric_nonzero + b[1].fric_nonzero + b[2].fric_nonzero;
     long ns = b[0].nslide + b[1].nslide + b[2].nslide;
     CHECK(nz == 0 && ns == 0 && b[0].fric == 0.0, "mu=0: diss_fric and nslide exactly 0 at "
@@ -173,5 +195,13 @@ int main(void)
     CHECK(fabs(err[1]) < 2e-5 * b[1].gross && ord > 1.8 && ord < 2.3,
           "budget, mu=0, predict: residual %.2e of %.3e at dt=0.01, order %.2f (want 2)",
           err[1], b[1].gross, ord);
-    return tu_finish("test_budget");
+}
+
+static const tu_case cases[] = {TU_CASE(radius_predict),  TU_CASE(radius_half),
+                                TU_CASE(contact_predict), TU_CASE(granular_predict),
+                                TU_CASE(frictionless),    {0}};
+
+int main(int argc, char **argv)
+{
+    return tu_main(argc, argv, cases);
 }

@@ -19,6 +19,7 @@
 #include "error.h"
 #include "measure.h"
 #include "state.h"
+#include "test_sample.h"
 #include "testutil.h"
 
 #define N 300
@@ -54,10 +55,9 @@ static rh_sim *make(int veval)
     p.veval = veval;
     p.seed = 7;
     p.skin = 0.04; /* a thin skin: rebuilds every few hundred steps even at gdot ~ 1e-3 */
-    rh_sim *s;
     char why[256];
-    if (rh_sim_new(&s, &p, why, sizeof why) < 0 || rh_sim_prepare(s, why, sizeof why) < 0 ||
-        rh_sim_set_rate(s, 1e-3, why, sizeof why) < 0) {
+    rh_sim *s = ts_make_p(&p, why, sizeof why);
+    if (!s || rh_sim_set_rate(s, 1e-3, why, sizeof why) < 0) {
         printf("cannot make a sample: %s\n", why);
         exit(1);
     }
@@ -672,17 +672,18 @@ static void bad_files(void)
     rh_meas_free(victim_copy);
 }
 
-int main(void)
+static void restart_predict(void)
 {
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    const char *tmp = getenv("TMPDIR");
-    snprintf(dir, sizeof dir, "%s/rheod-ckpt-XXXXXX", tmp && *tmp ? tmp : "/tmp");
-    if (!mkdtemp(dir)) {
-        perror("mkdtemp");
-        return 1;
-    }
     restart_case(RH_VEVAL_PREDICT, "predict");
+}
+
+static void restart_half(void)
+{
     restart_case(RH_VEVAL_HALF, "half");
+}
+
+static void restart_predict_2threads(void)
+{
     rh_params pp;
     rh_params_default(&pp);
     pp.n = 10;
@@ -698,10 +699,24 @@ int main(void)
         }
         rh_sim_free(probe);
     }
-    switch_case();
-    bad_files();
+}
+
+static const tu_case cases[] = {
+    TU_CASE(restart_predict), TU_CASE(restart_half), TU_CASE(restart_predict_2threads),
+    TU_CASE(switch_case),     TU_CASE(bad_files),    {0}};
+
+int main(int argc, char **argv)
+{
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    const char *tmp = getenv("TMPDIR");
+    snprintf(dir, sizeof dir, "%s/rheod-ckpt-XXXXXX", tmp && *tmp ? tmp : "/tmp");
+    if (!mkdtemp(dir)) {
+        perror("mkdtemp");
+        return 1;
+    }
+    int rc = tu_main(argc, argv, cases);
     char cmd[700];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     if (system(cmd) != 0) printf("could not remove %s\n", dir);
-    return tu_finish("test_checkpoint");
+    return rc;
 }

@@ -303,11 +303,13 @@ static void test_determinism(void)
     free(a.tag), free(b.tag), free(c.tag);
 }
 
-int main(void)
+static const tu_case cases[] = {TU_CASE(test_energy),
+                                TU_CASE(test_momentum),
+                                TU_CASE(test_angular),
+                                TU_CASE(test_determinism),
+                                {0}};
+
+int main(int argc, char **argv)
 {
-    test_energy();
-    test_momentum();
-    test_angular();
-    test_determinism();
-    return tu_finish("test_conservation");
+    return tu_main(argc, argv, cases);
 }

@@ -560,13 +560,15 @@ static void test_mu0(void)
     rh_sim_free(s);
 }
 
-int main(void)
+static const tu_case cases[] = {TU_CASE(test_head_on),
+                                TU_CASE(test_pair_order),
+                                TU_CASE(test_sliding),
+                                TU_CASE(test_spring_rotation),
+                                TU_CASE(test_spring_projection),
+                                TU_CASE(test_mu0),
+                                {0}};
+
+int main(int argc, char **argv)
 {
-    test_head_on();
-    test_pair_order();
-    test_sliding();
-    test_spring_rotation();
-    test_spring_projection();
-    test_mu0();
-    return tu_finish("test_contact");
+    return tu_main(argc, argv, cases);
 }

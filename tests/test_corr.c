@@ -11,20 +11,9 @@
 
 #include "corr.h"
 #include "error.h"
+#include "testutil.h"
 
-static int n_pass, n_fail;
-
-#define CHECK(cond, ...)                                                                           \
-    do {                                                                                           \
-        if (cond) {                                                                                \
-            n_pass++;                                                                              \
-        } else {                                                                                   \
-            n_fail++;                                                                              \
-            printf("FAIL %s:%d: ", __FILE__, __LINE__);                                            \
-            printf(__VA_ARGS__);                                                                   \
-            printf("\n");                                                                          \
-        }                                                                                          \
-    } while (0)
+static gsl_rng *rng; /* one stream for all cases, seeded in main */
 
 static const double PI = 3.14159265358979323846;
 
@@ -95,8 +84,9 @@ static void random_config(gsl_rng *r, int n, double L, double *x, double *y, dou
     }
 }
 
-static void test_reference(gsl_rng *r)
+static void test_reference(void)
 {
+    gsl_rng *r = rng;
     enum { N = 600, NB = 50 };
     const double L = 20;
     double x[N], y[N], v[N], C1[NB], C2[NB], n1[NB], n2[NB];
@@ -122,8 +112,9 @@ static void test_reference(gsl_rng *r)
     }
 }
 
-static void test_lees_edwards(gsl_rng *r)
+static void test_lees_edwards(void)
 {
+    gsl_rng *r = rng;
     enum { N = 1500, NB = 40 };
     const double L = 30, off = 11.7, width = 0.8;
     static double x[N], y[N], v[N], x2[N], y2[N];
@@ -165,8 +156,9 @@ static void test_lees_edwards(gsl_rng *r)
           n2[b], C2[b]);
 }
 
-static void test_cosine(gsl_rng *r)
+static void test_cosine(void)
 {
+    gsl_rng *r = rng;
     enum { N = 4000, NB = 41 };
     const double L = 40, k = 2 * PI / L;
     static double x[N], y[N], vc[N], vs[N];
@@ -200,8 +192,9 @@ static void test_cosine(gsl_rng *r)
  * exponential exp(-|x|/l).  lambda in [0.6, 1.4] makes <v^2> of a sample fluctuate, as the
  * velocity scale of a sheared packing does, so the error of the normalised C depends on the
  * covariance of pair and self terms. */
-static void test_spectrum(gsl_rng *r)
+static void test_spectrum(void)
 {
+    gsl_rng *r = rng;
     /* RUNS independent accumulations of NS samples: the bins of one curve are strongly
      * correlated (each sample shifts the whole curve), so only the pool over runs tests
      * the error bars with some precision */
@@ -268,8 +261,9 @@ static void test_spectrum(gsl_rng *r)
 /* Samples that differ only by a global velocity scale, v_s = lambda_s v_0, have one and the
  * same normalised C: the scatter of the pair sums is entirely that of <v^2>, and the error
  * of the normalised curve must vanish (it would not without the covariance terms). */
-static void test_scale(gsl_rng *r)
+static void test_scale(void)
 {
+    gsl_rng *r = rng;
     enum { N = 800, NB = 30 };
     const double L = 25;
     static double x[N], y[N], v0[N], v[N];
@@ -341,8 +335,9 @@ static int fit_finite(const rh_xi_fit *f)
            isfinite(f->xi_err_scaled);
 }
 
-static void test_fit(gsl_rng *r)
+static void test_fit(void)
 {
+    gsl_rng *r = rng;
     enum { N = 100 };
     const double p[4] = {0.6, 0.8, 0.35, 6.0};
     double x[N], C[N], e[N];
@@ -454,8 +449,9 @@ static void test_minimum(void)
  * pi/(2k), and its integral up to there is exact; noise of known err gives pulls whose
  * spread checks the propagated errors; a curve that stays positive gives the integral over
  * the range flagged has_zero = 0. */
-static void test_int_length(gsl_rng *r)
+static void test_int_length(void)
 {
+    gsl_rng *r = rng;
     enum { N = 101 };
     double x[N], C0[N], C[N], e[N];
     const double lam = 3, k = 2 * PI / 20, dx = 0.17;
@@ -522,20 +518,17 @@ static void test_int_length(gsl_rng *r)
     CHECK(rh_corr_int_length(NULL, C, e, N, 0, &q) == RH_EINVAL, "NULL accepted");
 }
 
-int main(void)
+static const tu_case cases[] = {TU_CASE(test_reference),  TU_CASE(test_lees_edwards),
+                                TU_CASE(test_cosine),     TU_CASE(test_spectrum),
+                                TU_CASE(test_scale),      TU_CASE(test_corr_args),
+                                TU_CASE(test_fit),        TU_CASE(test_minimum),
+                                TU_CASE(test_int_length), {0}};
+
+int main(int argc, char **argv)
 {
-    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
-    gsl_rng_set(r, 2013);
-    test_reference(r);
-    test_lees_edwards(r);
-    test_cosine(r);
-    test_spectrum(r);
-    test_scale(r);
-    test_corr_args();
-    test_fit(r);
-    test_minimum();
-    test_int_length(r);
-    gsl_rng_free(r);
-    printf("test_corr: %d passed, %d failed\n", n_pass, n_fail);
-    return n_fail ? 1 : 0;
+    rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, 2013);
+    int rc = tu_main(argc, argv, cases);
+    gsl_rng_free(rng);
+    return rc;
 }

@@ -52,32 +52,8 @@ static void refused(const char *label, const char *name, int code)
           rh_err_word(rc), why);
 }
 
-int main(void)
+static void accepted(void)
 {
-    const char *tmp = getenv("TMPDIR");
-    snprintf(base, sizeof base, "%s/rheod-datadir-XXXXXX", tmp && *tmp ? tmp : "/tmp");
-    if (!mkdtemp(base)) {
-        perror("mkdtemp");
-        return 1;
-    }
-    if (!realpath(base, real_base)) return 1;
-    char outside[1100];
-    snprintf(outside, sizeof outside, "%s-outside", base);
-    mkdir(outside, 0700);
-
-    touch("a.h5");
-    mkd("sub");
-    touch("sub/b.h5");
-    mkd("sub/deep");
-    lnk("sub", "in");             /* relative link to a directory inside */
-    lnk(outside, "out");          /* absolute link to a directory outside */
-    lnk("..", "up");              /* relative link to the parent */
-    lnk("a.h5", "alias.h5");      /* a file that is a link, even one pointing inside */
-    lnk("/etc/passwd", "passwd"); /* a file that is a link pointing outside */
-    lnk("nowhere", "dangling");   /* a dangling link */
-    lnk("../sub", "sub/back");    /* inside, through a relative ".." in the target */
-
-    /* accepted */
     ok("a.h5", "a.h5");
     ok("new.h5", "new.h5");
     ok("sub/b.h5", "sub/b.h5");
@@ -92,8 +68,10 @@ int main(void)
     ok("...", "...");
     ok("a..b", "a..b");
     ok("with space.h5", "with space.h5");
+}
 
-    /* refused */
+static void refused_names(void)
+{
     refused("empty name", "", RH_EPERM);
     refused("absolute", "/etc/passwd", RH_EPERM);
     refused("absolute root", "/", RH_EPERM);
@@ -123,8 +101,11 @@ int main(void)
     memset(longcomp, 'b', sizeof longcomp - 1);
     longcomp[sizeof longcomp - 1] = '\0';
     refused("over-long component", longcomp, RH_EPERM);
+}
 
-    /* the data directory itself */
+/* the data directory itself */
+static void the_directory(void)
+{
     char out[PATH_MAX], why[256];
     CHECK(rh_datadir_resolve(NULL, "a.h5", out, sizeof out, why, sizeof why) == RH_ESTATE,
           "no data directory: %s", why);
@@ -150,9 +131,39 @@ int main(void)
     char small[8];
     CHECK(rh_datadir_resolve(base, "a.h5", small, sizeof small, why, sizeof why) == RH_EINVAL,
           "too small output buffer: %s", why);
+}
 
+static const tu_case cases[] = {
+    TU_CASE(accepted), TU_CASE(refused_names), TU_CASE(the_directory), {0}};
+
+int main(int argc, char **argv)
+{
+    const char *tmp = getenv("TMPDIR");
+    snprintf(base, sizeof base, "%s/rheod-datadir-XXXXXX", tmp && *tmp ? tmp : "/tmp");
+    if (!mkdtemp(base)) {
+        perror("mkdtemp");
+        return 1;
+    }
+    if (!realpath(base, real_base)) return 1;
+    char outside[1100];
+    snprintf(outside, sizeof outside, "%s-outside", base);
+    mkdir(outside, 0700);
+
+    touch("a.h5");
+    mkd("sub");
+    touch("sub/b.h5");
+    mkd("sub/deep");
+    lnk("sub", "in");             /* relative link to a directory inside */
+    lnk(outside, "out");          /* absolute link to a directory outside */
+    lnk("..", "up");              /* relative link to the parent */
+    lnk("a.h5", "alias.h5");      /* a file that is a link, even one pointing inside */
+    lnk("/etc/passwd", "passwd"); /* a file that is a link pointing outside */
+    lnk("nowhere", "dangling");   /* a dangling link */
+    lnk("../sub", "sub/back");    /* inside, through a relative ".." in the target */
+
+    int rc = tu_main(argc, argv, cases);
     char cmd[2400];
     snprintf(cmd, sizeof cmd, "rm -rf '%s' '%s'", base, outside);
     if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", base);
-    return tu_finish("test_datadir");
+    return rc;
 }

@@ -341,7 +341,29 @@ static void isolation(void)
           "a child that never finishes: killed after its time: %s", why);
 }
 
-int main(void)
+/* Two prepared samples shared by the cases (made in main) */
+static rh_sim *small_s, *big_s;
+
+static void fifos_case(void)
+{
+    fifos(small_s);
+}
+
+static void failed_save_case(void)
+{
+    failed_save(big_s);
+}
+
+static void damaged_loads_case(void)
+{
+    damaged_loads(small_s);
+}
+
+static const tu_case cases[] = {TU_CASE(isolation),        TU_CASE(fifos_case),
+                                TU_CASE(failed_save_case), TU_CASE(damaged_loads_case),
+                                TU_CASE(impossible),       {0}};
+
+int main(int argc, char **argv)
 {
     signal(SIGALRM, on_alarm);
     const char *base = getenv("TMPDIR");
@@ -350,18 +372,14 @@ int main(void)
         perror("mkdtemp");
         return 1;
     }
-    rh_sim *s = ts_make(300, 0.8, 0.1, 3);
-    rh_sim *big = ts_make(2000, 0.8, 0.1, 4);
-    if (!s || !big) return 1;
-    isolation();
-    fifos(s);
-    failed_save(big);
-    damaged_loads(s);
-    impossible();
-    rh_sim_free(s);
-    rh_sim_free(big);
+    small_s = ts_make(300, 0.8, 0.1, 3);
+    big_s = ts_make(2000, 0.8, 0.1, 4);
+    if (!small_s || !big_s) return 1;
+    int rc = tu_main(argc, argv, cases);
+    rh_sim_free(small_s);
+    rh_sim_free(big_s);
     char cmd[600];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     if (system(cmd) != 0) printf("     could not remove %s\n", dir);
-    return tu_finish("test_files_hostile");
+    return rc;
 }

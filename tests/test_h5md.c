@@ -19,6 +19,7 @@
 #include "error.h"
 #include "h5md.h"
 #include "sim.h"
+#include "test_sample.h"
 #include "testutil.h"
 
 #define N     300
@@ -33,10 +34,9 @@ static rh_sim *make(void)
     p.n = N;
     p.phi = 0.8;
     p.seed = 11;
-    rh_sim *s;
     char why[256];
-    if (rh_sim_new(&s, &p, why, sizeof why) < 0 || rh_sim_prepare(s, why, sizeof why) < 0 ||
-        rh_sim_set_rate(s, 1e-3, why, sizeof why) < 0) {
+    rh_sim *s = ts_make_p(&p, why, sizeof why);
+    if (!s || rh_sim_set_rate(s, 1e-3, why, sizeof why) < 0) {
         printf("cannot make a sample: %s\n", why);
         exit(1);
     }
@@ -705,7 +705,19 @@ static void crashes(int swmr, const ref *rf)
            mode, trials, n_inflight, n_open, n_batch, n_steps);
 }
 
-int main(void)
+/* A reference run, then the crashes of crashes(), without and with SWMR */
+static void recovery(void)
+{
+    ref rf;
+    rerun(&rf, 4 * 50);
+    crashes(0, &rf);
+    crashes(1, &rf);
+    ref_free(&rf);
+}
+
+static const tu_case cases[] = {TU_CASE(layout), TU_CASE(recovery), {0}};
+
+int main(int argc, char **argv)
 {
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     const char *tmp = getenv("TMPDIR");
@@ -714,14 +726,9 @@ int main(void)
         perror("mkdtemp");
         return 1;
     }
-    layout();
-    ref rf;
-    rerun(&rf, 4 * 50);
-    crashes(0, &rf);
-    crashes(1, &rf);
-    ref_free(&rf);
+    int rc = tu_main(argc, argv, cases);
     char cmd[700];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     if (system(cmd) != 0) printf("could not remove %s\n", dir);
-    return tu_finish("test_h5md");
+    return rc;
 }

@@ -26,6 +26,7 @@
 
 #include "error.h"
 #include "state.h"
+#include "test_sample.h"
 #include "testutil.h"
 
 static char why[256];
@@ -38,12 +39,8 @@ static rh_sim *make(long n, double phi, double mu, double gdot, long seed)
     p.phi = phi;
     p.mu = mu;
     p.seed = seed;
-    rh_sim *s = NULL;
-    if (rh_sim_new(&s, &p, why, sizeof why) < 0 || rh_sim_set_rate(s, gdot, why, sizeof why) < 0) {
-        printf("  make: %s\n", why);
-        rh_sim_free(s);
-        return NULL;
-    }
+    rh_sim *s = ts_make_sheared(&p, gdot, 0, why, sizeof why);
+    if (!s) printf("  make: %s\n", why);
     return s;
 }
 
@@ -446,15 +443,23 @@ static void test_set_phi(void)
     rh_sim_free(s);
 }
 
-int main(void)
+/* the time-step scan at two packing fractions */
+static void test_dt_scan_079(void)
 {
-    test_tiny();
-    test_nan();
-    test_head_on();
-    test_mu();
-    test_dense();
     test_dt_scan(0.79);
+}
+
+static void test_dt_scan_090(void)
+{
     test_dt_scan(0.90);
-    test_set_phi();
-    return tu_finish("test_hard_cases");
+}
+
+static const tu_case cases[] = {
+    TU_CASE(test_tiny),        TU_CASE(test_nan),     TU_CASE(test_head_on),
+    TU_CASE(test_mu),          TU_CASE(test_dense),   TU_CASE(test_dt_scan_079),
+    TU_CASE(test_dt_scan_090), TU_CASE(test_set_phi), {0}};
+
+int main(int argc, char **argv)
+{
+    return tu_main(argc, argv, cases);
 }

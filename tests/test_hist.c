@@ -11,20 +11,9 @@
 
 #include "error.h"
 #include "hist.h"
+#include "testutil.h"
 
-static int n_pass, n_fail;
-
-#define CHECK(cond, ...)                                                                           \
-    do {                                                                                           \
-        if (cond) {                                                                                \
-            n_pass++;                                                                              \
-        } else {                                                                                   \
-            n_fail++;                                                                              \
-            printf("FAIL %s:%d: ", __FILE__, __LINE__);                                            \
-            printf(__VA_ARGS__);                                                                   \
-            printf("\n");                                                                          \
-        }                                                                                          \
-    } while (0)
+static gsl_rng *rng; /* one stream for all cases, seeded in main */
 
 typedef double (*cdf_fn)(double x, const double *p);
 
@@ -67,8 +56,9 @@ static double integral(const rh_hist_res *h)
     return s;
 }
 
-static void test_gaussian_hist(gsl_rng *r)
+static void test_gaussian_hist(void)
 {
+    gsl_rng *r = rng;
     const size_t n = 100000;
     double *x = malloc((n + 3) * sizeof(double));
     for (size_t i = 0; i < n; i++)
@@ -123,8 +113,9 @@ static void test_gaussian_hist(gsl_rng *r)
     free(x);
 }
 
-static void test_log_hist(gsl_rng *r)
+static void test_log_hist(void)
 {
+    gsl_rng *r = rng;
     const size_t npos = 100000, nneg = 1000, nzero = 500, n = npos + nneg + nzero;
     double *x = malloc(n * sizeof(double));
     for (size_t i = 0; i < npos; i++)
@@ -183,8 +174,9 @@ static void print_bimodal(const char *what, const rh_bimodal *b)
            b->bimodal ? "bimodal" : "unimodal");
 }
 
-static void test_bimodal(gsl_rng *r)
+static void test_bimodal(void)
 {
+    gsl_rng *r = rng;
     const size_t n = 20000;
     double *x = malloc(n * sizeof(double));
     rh_bimodal b;
@@ -337,14 +329,14 @@ static void test_bimodal(gsl_rng *r)
     free(x);
 }
 
-int main(void)
+static const tu_case cases[] = {
+    TU_CASE(test_gaussian_hist), TU_CASE(test_log_hist), TU_CASE(test_bimodal), {0}};
+
+int main(int argc, char **argv)
 {
-    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
-    gsl_rng_set(r, 795);
-    test_gaussian_hist(r);
-    test_log_hist(r);
-    test_bimodal(r);
-    gsl_rng_free(r);
-    printf("test_hist: %d passed, %d failed\n", n_pass, n_fail);
-    return n_fail ? 1 : 0;
+    rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, 795);
+    int rc = tu_main(argc, argv, cases);
+    gsl_rng_free(rng);
+    return rc;
 }

@@ -1,7 +1,7 @@
 /* Tests of core/lammps_data.c: the write/read round trip is bit for bit, a file written by
  * LAMMPS itself parses (when lmp is installed; skipped with a message otherwise), and
  * truncated, corrupt and foreign files are refused cleanly, leaving the sample unchanged.
- * Prints one line per check and a summary; exits non-zero if any check failed. */
+ * Cases and checks as tests/testutil.h runs them. */
 #include <errno.h>
 #include <math.h>
 #include <stdint.h>
@@ -14,22 +14,9 @@
 #include "error.h"
 #include "lammps_data.h"
 #include "sim.h"
+#include "testutil.h"
 
-static int passed, failed;
 static char dir[256];
-
-static void check(int ok, const char *what, int line)
-{
-    if (ok)
-        passed++;
-    else
-        failed++;
-    printf("%s %s", ok ? "ok  " : "FAIL", what);
-    if (!ok) printf("  (test_lammps_data.c:%d)", line);
-    printf("\n");
-}
-
-#define CHECK(cond, what) check((cond) != 0, (what), __LINE__)
 
 static const long NTEST = 200;
 
@@ -371,7 +358,7 @@ static void test_refusals(void)
     for (size_t k = 0; k < sizeof edits / sizeof *edits; k++) {
         char *t = replace(base, edits[k].from, edits[k].to);
         if (!t) {
-            CHECK(0, edits[k].what);
+            CHECK(0, "%s", edits[k].what);
             continue;
         }
         snap_t a0;
@@ -380,7 +367,7 @@ static void test_refusals(void)
         char what[256];
         snprintf(what, sizeof what, "%s: %s", edits[k].what,
                  edits[k].code == 0 ? "read" : rh_err_word(edits[k].code));
-        CHECK(rc == edits[k].code && (rc == 0 || why[0]), what);
+        CHECK(rc == edits[k].code && (rc == 0 || why[0]), "%s", what);
         if (rc != edits[k].code) printf("     got %d: %s\n", rc, why);
         if (rc < 0) {
             snap_t a1;
@@ -439,7 +426,7 @@ static void test_refusals(void)
         snap(s, &a1);
         char what[96];
         snprintf(what, sizeof what, "garbage file %zu refused with a message", k);
-        CHECK((rc == RH_EINVAL || rc == RH_EIO) && why[0], what);
+        CHECK((rc == RH_EINVAL || rc == RH_EIO) && why[0], "%s", what);
         if (!(rc == RH_EINVAL || rc == RH_EIO)) printf("     got %d: %s\n", rc, why);
         all_clean &= snap_same(&a0, &a1);
         snap_free(&a0);
@@ -496,7 +483,7 @@ static void test_refusals(void)
         char what[128];
         snprintf(what, sizeof what, "%ld truncations: all refused (RH_EIO/RH_EINVAL) but the valid prefixes",
                  tried);
-        CHECK(bad_ok == 0 && crash == 0, what);
+        CHECK(bad_ok == 0 && crash == 0, "%s", what);
         if (bad_ok || crash) printf("     %ld accepted, %ld odd codes\n", bad_ok, crash);
     }
     /* random byte damage: refused or (when it hit a digit) read; never anything else */
@@ -523,7 +510,7 @@ static void test_refusals(void)
         free(t);
         char what[128];
         snprintf(what, sizeof what, "300 randomly damaged files: %ld refused, none crashed or odd", refused);
-        CHECK(odd == 0 && refused > 200, what);
+        CHECK(odd == 0 && refused > 200, "%s", what);
     }
     CHECK(all_clean, "every refused read left the sample as it was");
     snap_free(&s0);
@@ -583,19 +570,19 @@ static void test_lammps_written(void)
     rh_sim_free(b);
 }
 
-int main(void)
+static const tu_case cases[] = {
+    TU_CASE(test_round_trip), TU_CASE(test_refusals), TU_CASE(test_lammps_written), {0}};
+
+int main(int argc, char **argv)
 {
     snprintf(dir, sizeof dir, "/tmp/test_lammps_data.XXXXXX");
     if (!mkdtemp(dir)) {
         perror("mkdtemp");
         return 1;
     }
-    test_round_trip();
-    test_refusals();
-    test_lammps_written();
+    int rc = tu_main(argc, argv, cases);
     char cmd[300];
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
     if (system(cmd) != 0) printf("note: could not remove %s\n", dir);
-    printf("test_lammps_data: %d passed, %d failed\n", passed, failed);
-    return failed ? 1 : 0;
+    return rc;
 }

@@ -28,6 +28,7 @@
 
 #include "error.h"
 #include "state.h"
+#include "test_sample.h"
 #include "testutil.h"
 
 static char why[256];
@@ -41,16 +42,8 @@ static rh_sim *make(long n, double phi, double mu, double gdot, double zeta, lon
     p.mu = mu;
     p.zeta = zeta;
     p.seed = seed;
-    rh_sim *s = NULL;
-    if (rh_sim_new(&s, &p, why, sizeof why) < 0) {
-        printf("rh_sim_new: %s\n", why);
-        return NULL;
-    }
-    if (rh_sim_set_rate(s, gdot, why, sizeof why) < 0) {
-        printf("set_rate: %s\n", why);
-        rh_sim_free(s);
-        return NULL;
-    }
+    rh_sim *s = ts_make_sheared(&p, gdot, 0, why, sizeof why);
+    if (!s) printf("sample: %s\n", why);
     return s;
 }
 
@@ -228,11 +221,9 @@ static rh_sim *sheared_sample(double mu, double kt, long seed)
     p.mu = mu;
     p.kt = kt;
     p.seed = seed;
-    rh_sim *s = NULL;
-    if (rh_sim_new(&s, &p, why, sizeof why) < 0 || rh_sim_set_rate(s, 0.02, why, sizeof why) < 0 ||
-        rh_sim_prepare(s, why, sizeof why) < 0) {
+    rh_sim *s = ts_make_sheared(&p, 0.02, 1, why, sizeof why);
+    if (!s) {
         printf("  sample: %s\n", why);
-        rh_sim_free(s);
         return NULL;
     }
     int bad = 0;
@@ -588,13 +579,26 @@ static void test_edge_crossing(void)
     }
 }
 
-int main(void)
+/* the image test frictionless and at mu = 1 */
+static void test_images_mu0(void)
 {
     test_images(0.0);
+}
+
+static void test_images_mu1(void)
+{
     test_images(1.0);
-    test_invariance();
-    test_long_run();
-    test_cross_contact();
-    test_edge_crossing();
-    return tu_finish("test_lees_edwards");
+}
+
+static const tu_case cases[] = {TU_CASE(test_images_mu0),
+                                TU_CASE(test_images_mu1),
+                                TU_CASE(test_invariance),
+                                TU_CASE(test_long_run),
+                                TU_CASE(test_cross_contact),
+                                TU_CASE(test_edge_crossing),
+                                {0}};
+
+int main(int argc, char **argv)
+{
+    return tu_main(argc, argv, cases);
 }

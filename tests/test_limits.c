@@ -34,6 +34,7 @@
 
 #include "error.h"
 #include "state.h"
+#include "test_sample.h"
 #include "testutil.h"
 
 static char why[256];
@@ -58,11 +59,9 @@ static result_t run(double phi, double mu, double gdot, double dt, long seed, do
     p.mu = mu;
     p.dt = dt;
     p.seed = seed;
-    rh_sim *s = NULL;
-    if (rh_sim_new(&s, &p, why, sizeof why) < 0 || rh_sim_set_rate(s, gdot, why, sizeof why) < 0 ||
-        rh_sim_prepare(s, why, sizeof why) < 0) {
+    rh_sim *s = ts_make_sheared(&p, gdot, 1, why, sizeof why);
+    if (!s) {
         printf("  setup: %s\n", why);
-        rh_sim_free(s);
         return r;
     }
     clock_t c0 = clock();
@@ -164,12 +163,9 @@ static int newtonian_sample(long seed, int up, const double *rates, const double
     p.zeta = 1.0;
     p.dt = 0.05;
     p.seed = seed;
-    rh_sim *s = NULL;
-    if (rh_sim_new(&s, &p, why, sizeof why) < 0 ||
-        rh_sim_set_rate(s, rates[0], why, sizeof why) < 0 ||
-        rh_sim_prepare(s, why, sizeof why) < 0) {
+    rh_sim *s = ts_make_sheared(&p, rates[0], 1, why, sizeof why);
+    if (!s) {
         printf("  setup: %s\n", why);
-        rh_sim_free(s);
         return 0;
     }
     clock_t c0 = clock();
@@ -212,20 +208,34 @@ static int newtonian_sample(long seed, int up, const double *rates, const double
     return ok;
 }
 
-int main(void)
-{
-    test_single_disk();
+/* The frictional control at phi=0.70, run once and shared by the cases that compare with it:
+ * c3 at gdot 1e-3, c2 at 1e-2. */
+static result_t c3, c2;
 
+static void control(void)
+{
+    static int done;
+    if (done) return;
+    done = 1;
     printf("frictional control at phi=0.70 (dense reference, and a comparison that must fail)\n");
-    result_t c3 = run(0.70, 1.0, 1e-3, 0.02, 11, 0.5, 1.5);
-    result_t c2 = run(0.70, 1.0, 1e-2, 0.02, 12, 0.5, 1.5);
+    c3 = run(0.70, 1.0, 1e-3, 0.02, 11, 0.5, 1.5);
+    c2 = run(0.70, 1.0, 1e-2, 0.02, 12, 0.5, 1.5);
+}
+
+static void frictional_control(void)
+{
+    control();
     CHECK(c3.ok && c2.ok, "frictional runs completed");
     const double cs = sqrt(c3.eta_err * c3.eta_err + c2.eta_err * c2.eta_err);
     CHECK(c2.eta - c3.eta > 5 * cs,
           "frictional, phi=0.70: sigma/gdot rises from %.4f (1e-3) to %.4f (1e-2), %.1f combined "
           "errors: not Newtonian there (thickening), so the criterion below can fail",
           c3.eta, c2.eta, (c2.eta - c3.eta) / cs);
+}
 
+static void dilute(void)
+{
+    control();
     printf("dilute: phi=0.10\n");
     result_t d = run(0.10, 1.0, 1e-2, 0.02, 13, 0.3, 1.0);
     CHECK(d.ok, "dilute run completed");
@@ -234,7 +244,11 @@ int main(void)
     CHECK(d.dv2_rel < 0.05 * c2.dv2_rel, "  (dense at the same rate: %.2e)", c2.dv2_rel);
     CHECK(fabs(d.sxy) < 0.01 * c2.sxy, "phi=0.10: sigma = %.2e, below 1%% of the dense %.2e", d.sxy,
           c2.sxy);
+}
 
+static void newtonian(void)
+{
+    control();
     printf("Newtonian: phi=0.70, mu=1, zeta=1, N=1000, four samples\n");
     const double rates[3] = {1e-2, 3e-3, 1e-3}, tr[3] = {0.5, 0.5, 0.5}, st[3] = {3.0, 2.5, 2.0};
     enum { NS = 4 };
@@ -277,5 +291,15 @@ int main(void)
     for (int r = 0; r < 3; r++)
         CHECK(mean[r] > 10 * err[r], "gdot=%.0e: sigma/gdot = %.4f positive, resolved to %.1f%%",
               rates[r], mean[r], 100 * err[r] / mean[r]);
-    return tu_finish("test_limits");
+}
+
+static const tu_case cases[] = {TU_CASE(test_single_disk),
+                                TU_CASE(frictional_control),
+                                TU_CASE(dilute),
+                                TU_CASE(newtonian),
+                                {0}};
+
+int main(int argc, char **argv)
+{
+    return tu_main(argc, argv, cases);
 }

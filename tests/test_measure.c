@@ -11,6 +11,7 @@
 #include "error.h"
 #include "measure.h"
 #include "stats.h"
+#include "test_sample.h"
 #include "testutil.h"
 
 static rh_sim *make(double phi, double mu, double gdot, long n)
@@ -21,9 +22,8 @@ static rh_sim *make(double phi, double mu, double gdot, long n)
     p.phi = phi;
     p.mu = mu;
     char why[256];
-    rh_sim *s;
-    if (rh_sim_new(&s, &p, why, sizeof why) < 0 || rh_sim_prepare(s, why, sizeof why) < 0 ||
-        rh_sim_set_rate(s, gdot, why, sizeof why) < 0) {
+    rh_sim *s = ts_make_p(&p, why, sizeof why);
+    if (!s || rh_sim_set_rate(s, gdot, why, sizeof why) < 0) {
         printf("setup failed: %s\n", why);
         exit(2);
     }
@@ -165,9 +165,19 @@ static void budget_case(double mu)
     rh_sim_free(s);
 }
 
-int main(void)
+static void budget_mu1(void)
 {
     budget_case(1.0);
+}
+
+static void budget_mu0(void)
+{
     budget_case(0.0);
-    return tu_finish("test_measure");
+}
+
+static const tu_case cases[] = {TU_CASE(budget_mu1), TU_CASE(budget_mu0), {0}};
+
+int main(int argc, char **argv)
+{
+    return tu_main(argc, argv, cases);
 }

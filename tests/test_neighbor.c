@@ -25,6 +25,7 @@
 
 #include "error.h"
 #include "state.h"
+#include "test_sample.h"
 #include "testutil.h"
 
 static char why[256];
@@ -37,12 +38,8 @@ static rh_sim *make(long n, double phi, double mu, double gdot, double skin)
     p.phi = phi;
     p.mu = mu;
     p.skin = skin;
-    rh_sim *s = NULL;
-    if (rh_sim_new(&s, &p, why, sizeof why) < 0 || rh_sim_set_rate(s, gdot, why, sizeof why) < 0) {
-        printf("make: %s\n", why);
-        rh_sim_free(s);
-        return NULL;
-    }
+    rh_sim *s = ts_make_sheared(&p, gdot, 0, why, sizeof why);
+    if (!s) printf("make: %s\n", why);
     return s;
 }
 
@@ -383,10 +380,15 @@ static void test_skin_change(void)
     rh_sim_free(a), rh_sim_free(b);
 }
 
-int main(void)
+static void test_trajectories_sheared(void)
 {
-    test_small_boxes();
     test_trajectories(0.05, 0.1, 4000);
-    test_skin_change();
-    return tu_finish("test_neighbor");
+}
+
+static const tu_case cases[] = {
+    TU_CASE(test_small_boxes), TU_CASE(test_trajectories_sheared), TU_CASE(test_skin_change), {0}};
+
+int main(int argc, char **argv)
+{
+    return tu_main(argc, argv, cases);
 }

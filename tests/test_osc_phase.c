@@ -14,7 +14,7 @@
 
 #define PI 3.14159265358979323846
 
-int main(void)
+static void phases(void)
 {
     static const long ms[] = {16, 17, 64, 1257};
     const double dt = 0.01, g0 = 0.01, eta = 0.3, gmod = 0.25;
@@ -47,5 +47,11 @@ int main(void)
               "elastic, M = %ld: G' = %.15g, G'' = %.2g, I3/I1 = %.2g", m, re.gp, re.gpp,
               re.i3);
     }
-    return tu_finish("test_osc_phase");
+}
+
+static const tu_case cases[] = {TU_CASE(phases), {0}};
+
+int main(int argc, char **argv)
+{
+    return tu_main(argc, argv, cases);
 }

@@ -186,10 +186,9 @@ static void elastic(void)
     rh_sim_free(s);
 }
 
-int main(void)
+static const tu_case cases[] = {TU_CASE(synthetic), TU_CASE(viscous), TU_CASE(elastic), {0}};
+
+int main(int argc, char **argv)
 {
-    synthetic();
-    viscous();
-    elastic();
-    return tu_finish("test_oscillate");
+    return tu_main(argc, argv, cases);
 }

@@ -23,6 +23,7 @@
 #include "error.h"
 #include "sim.h"
 #include "state.h"
+#include "test_sample.h"
 #include "testutil.h"
 
 static int same_params(const rh_params *a, const rh_params *b)
@@ -108,12 +109,8 @@ static rh_sim *make(const char *preset, long n, double phi)
     rh_params_default(&p);
     p.n = n, p.phi = phi, p.seed = 3;
     if (preset && rh_params_set(&p, "preset", preset, why, sizeof why) < 0) return NULL;
-    rh_sim *s = NULL;
-    if (rh_sim_new(&s, &p, why, sizeof why) < 0 || rh_sim_prepare(s, why, sizeof why) < 0) {
-        printf("  make: %s\n", why);
-        rh_sim_free(s);
-        return NULL;
-    }
+    rh_sim *s = ts_make_p(&p, why, sizeof why);
+    if (!s) printf("  make: %s\n", why);
     return s;
 }
 
@@ -296,11 +293,13 @@ static void test_collision(void)
     }
 }
 
-int main(void)
+static const tu_case cases[] = {TU_CASE(test_sets),
+                                TU_CASE(test_sample),
+                                TU_CASE(test_checkpoint),
+                                TU_CASE(test_collision),
+                                {0}};
+
+int main(int argc, char **argv)
 {
-    test_sets();
-    test_sample();
-    test_checkpoint();
-    test_collision();
-    return tu_finish("test_preset");
+    return tu_main(argc, argv, cases);
 }

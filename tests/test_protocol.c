@@ -1,5 +1,5 @@
 /* Unit tests of protocol/: framing, parsing, strict numbers and reply formatting.
- * Prints one line per check and a summary; exits non-zero if any check failed. */
+ * Cases and checks as tests/testutil.h runs them. */
 #include <float.h>
 #include <math.h>
 #include <stdint.h>
@@ -11,21 +11,7 @@
 #include "format.h"
 #include "line.h"
 #include "parse.h"
-
-static int passed, failed;
-
-static void check(int ok, const char *what, int line)
-{
-    if (ok)
-        passed++;
-    else
-        failed++;
-    printf("%s %s", ok ? "ok  " : "FAIL", what);
-    if (!ok) printf("  (test_protocol.c:%d)", line);
-    printf("\n");
-}
-
-#define CHECK(cond, what) check((cond) != 0, (what), __LINE__)
+#include "testutil.h"
 
 /* ---- framing ---------------------------------------------------------------------- */
 
@@ -433,7 +419,7 @@ static void test_roundtrip(void)
         }
         proto_out_free(&o);
     }
-    CHECK(all, "%.17g round-trips bit for bit: 0.1 1/3 2e-7 DBL_MIN -0.0 DBL_MAX denormal ...");
+    CHECK(all, "%%.17g round-trips bit for bit: 0.1 1/3 2e-7 DBL_MIN -0.0 DBL_MAX denormal ...");
 
     proto_out o;
     proto_out_init(&o);
@@ -485,7 +471,7 @@ static void test_format_replies(void)
     CHECK(strcmp(o.buf, "ok rows=2 cols=x,c,err bins=40\n"
                         "0.10000000000000001 2 -3e-09\n"
                         "nan 0 1e+22\n") == 0,
-          "table header with extra kv, rows of %.17g");
+          "table header with extra kv, rows of %%.17g");
     proto_out_reset(&o);
     proto_table_begin(&o, 0, "a");
     proto_end(&o);
@@ -574,27 +560,28 @@ static void test_format_parse_agree(void)
     proto_out_free(&o);
 }
 
-int main(void)
+static const tu_case cases[] = {TU_CASE(test_split_byte_by_byte),
+                                TU_CASE(test_split_all_ways),
+                                TU_CASE(test_crlf),
+                                TU_CASE(test_overlong),
+                                TU_CASE(test_bounded_memory),
+                                TU_CASE(test_reader_new_limits),
+                                TU_CASE(test_nul_in_line),
+                                TU_CASE(test_parse_basic),
+                                TU_CASE(test_parse_kv_edges),
+                                TU_CASE(test_parse_limits),
+                                TU_CASE(test_parse_ascii),
+                                TU_CASE(test_check_keys),
+                                TU_CASE(test_strict_double),
+                                TU_CASE(test_strict_long),
+                                TU_CASE(test_roundtrip),
+                                TU_CASE(test_format_replies),
+                                TU_CASE(test_format_err),
+                                TU_CASE(test_format_overflow),
+                                TU_CASE(test_format_parse_agree),
+                                {0}};
+
+int main(int argc, char **argv)
 {
-    test_split_byte_by_byte();
-    test_split_all_ways();
-    test_crlf();
-    test_overlong();
-    test_bounded_memory();
-    test_reader_new_limits();
-    test_nul_in_line();
-    test_parse_basic();
-    test_parse_kv_edges();
-    test_parse_limits();
-    test_parse_ascii();
-    test_check_keys();
-    test_strict_double();
-    test_strict_long();
-    test_roundtrip();
-    test_format_replies();
-    test_format_err();
-    test_format_overflow();
-    test_format_parse_agree();
-    printf("test_protocol: %d passed, %d failed\n", passed, failed);
-    return failed ? 1 : 0;
+    return tu_main(argc, argv, cases);
 }

@@ -326,11 +326,31 @@ static void old_format(void)
     rh_sim_free(c4);
 }
 
-int main(void)
+/* the jammed sample, three seeds */
+static void jammed_1(void)
 {
-    for (long seed = 1; seed <= 3; seed++) jammed(seed);
-    dilute();
-    restart();
-    old_format();
-    return tu_finish("test_recoil");
+    jammed(1);
+}
+
+static void jammed_2(void)
+{
+    jammed(2);
+}
+
+static void jammed_3(void)
+{
+    jammed(3);
+}
+
+static const tu_case cases[] = {TU_CASE(jammed_1),
+                                TU_CASE(jammed_2),
+                                TU_CASE(jammed_3),
+                                TU_CASE(dilute),
+                                TU_CASE(restart),
+                                TU_CASE(old_format),
+                                {0}};
+
+int main(int argc, char **argv)
+{
+    return tu_main(argc, argv, cases);
 }

@@ -9,20 +9,9 @@
 
 #include "error.h"
 #include "stats.h"
+#include "testutil.h"
 
-static int n_pass, n_fail;
-
-#define CHECK(cond, ...)                                                                           \
-    do {                                                                                           \
-        if (cond) {                                                                                \
-            n_pass++;                                                                              \
-        } else {                                                                                   \
-            n_fail++;                                                                              \
-            printf("FAIL %s:%d: ", __FILE__, __LINE__);                                            \
-            printf(__VA_ARGS__);                                                                   \
-            printf("\n");                                                                          \
-        }                                                                                          \
-    } while (0)
+static gsl_rng *rng; /* one stream for all cases, seeded in main */
 
 /* x_t = a x_{t-1} + g_t, g ~ N(0,1), started in the stationary state: var = 1/(1-a^2),
  * sum of the autocorrelation function 1 + 2 sum_t a^t = (1+a)/(1-a). */
@@ -35,8 +24,9 @@ static void ar1_fill(rh_block *b, gsl_rng *r, double a, long n, double offset)
     }
 }
 
-static void test_ar1(gsl_rng *r)
+static void test_ar1(void)
 {
+    gsl_rng *r = rng;
     const double as[] = {0.9, 0.99};
     const long n = 1000000;
     for (int ia = 0; ia < 2; ia++) {
@@ -77,8 +67,9 @@ static void test_ar1(gsl_rng *r)
     }
 }
 
-static void test_white(gsl_rng *r)
+static void test_white(void)
 {
+    gsl_rng *r = rng;
     const long n = 1000000;
     rh_block b;
     rh_block_init(&b);
@@ -97,8 +88,9 @@ static void test_white(gsl_rng *r)
 
 /* The error bar covers the true mean as often as a Gaussian one should, with n = 2^14
  * samples of a correlation time ~10: the bias of the chosen block size is small. */
-static void test_coverage(gsl_rng *r)
+static void test_coverage(void)
 {
+    gsl_rng *r = rng;
     const int reps = 200;
     const long n = 1 << 14;
     int covered = 0, conv = 0;
@@ -119,8 +111,9 @@ static void test_coverage(gsl_rng *r)
     CHECK(conv >= reps - 10, "%d of %d converged", conv, reps);
 }
 
-static void test_short(gsl_rng *r)
+static void test_short(void)
 {
+    gsl_rng *r = rng;
     rh_block b;
     rh_block_init(&b);
     rh_block_res res;
@@ -235,8 +228,9 @@ static void test_ring(void)
           "push after free");
 }
 
-static void test_drift(gsl_rng *r)
+static void test_drift(void)
 {
+    gsl_rng *r = rng;
     const size_t n = 8000;
     const double dg = 1e-4; /* strain per sample */
     rh_series s;
@@ -342,8 +336,9 @@ static void test_drift(gsl_rng *r)
  * Over many replicas the reported error must match the true standard error of the mean:
  * chi2/dof = <mean^2/err^2> (true mean 0) near 1 and <err^2>/se^2 near 1.  The plain
  * blocking value at 16 blocks gave chi2/dof of 1.5 to 3 here. */
-static void test_long_tau(gsl_rng *r)
+static void test_long_tau(void)
 {
+    gsl_rng *r = rng;
     const double as[] = {0.95, 0.98, 0.99};
     const long n = 4096;
     const int reps = 1000;
@@ -376,8 +371,9 @@ static void test_long_tau(gsl_rng *r)
  * 0.002 f with e, f independent AR(1) (a = 0.9).  The ratio's true value is 0.3, and by the
  * delta method its error is that of the mean of (x - 0.3 y)/<y> = 0.002 f: exactly
  * 0.002 sd_f sqrt((1+a)/(1-a)/n).  Treating x and y as independent gives ~20 times that. */
-static void test_ratio(gsl_rng *r)
+static void test_ratio(void)
 {
+    gsl_rng *r = rng;
     const long n = 1 << 16;
     const int reps = 200;
     const double a = 0.9, sd = 1 / sqrt(1 - a * a), g = (1 + a) / (1 - a);
@@ -447,20 +443,22 @@ static void test_ratio(gsl_rng *r)
     CHECK(rh_block_ratio(&bx, &by, &c, &r2) == RH_ESTATE, "cross terms behind: not refused");
 }
 
-int main(void)
+static const tu_case cases[] = {TU_CASE(test_ar1),
+                                TU_CASE(test_white),
+                                TU_CASE(test_coverage),
+                                TU_CASE(test_short),
+                                TU_CASE(test_shift_and_copy),
+                                TU_CASE(test_ring),
+                                TU_CASE(test_drift),
+                                TU_CASE(test_long_tau),
+                                TU_CASE(test_ratio),
+                                {0}};
+
+int main(int argc, char **argv)
 {
-    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
-    gsl_rng_set(r, 20130101);
-    test_ar1(r);
-    test_white(r);
-    test_coverage(r);
-    test_short(r);
-    test_shift_and_copy();
-    test_ring();
-    test_drift(r);
-    test_long_tau(r);
-    test_ratio(r);
-    gsl_rng_free(r);
-    printf("test_stats: %d passed, %d failed\n", n_pass, n_fail);
-    return n_fail ? 1 : 0;
+    rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, 20130101);
+    int rc = tu_main(argc, argv, cases);
+    gsl_rng_free(rng);
+    return rc;
 }

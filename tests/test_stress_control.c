@@ -591,14 +591,17 @@ static void restart(int kind, const char *dir)
     rh_sim_free(c);
 }
 
-int main(void)
+static void synthetic_plant(void)
 {
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
     gsl_rng_set(rng, 2013);
     synthetic(rng);
     gsl_rng_free(rng);
-    newtonian();
-    plastic();
+}
+
+/* a checkpoint under each stress-driven programme, restarted */
+static void restarts(void)
+{
     char dir[] = "/tmp/rheod-stress-XXXXXX";
     if (mkdtemp(dir)) {
         restart(RH_PROG_STRESS, dir);
@@ -607,5 +610,12 @@ int main(void)
     } else {
         CHECK(0, "a temporary directory for the checkpoints");
     }
-    return tu_finish("test_stress_control");
+}
+
+static const tu_case cases[] = {
+    TU_CASE(synthetic_plant), TU_CASE(newtonian), TU_CASE(plastic), TU_CASE(restarts), {0}};
+
+int main(int argc, char **argv)
+{
+    return tu_main(argc, argv, cases);
 }

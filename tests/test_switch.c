@@ -35,6 +35,7 @@ static const double LEVEL[2] = {1e-4, 1e-2}; /* fluid, solid */
 /* Planted series: dwell k lasts len[k] steps in state (k % 2 == 0 ? fluid : solid). */
 static long len[NDWELL];
 static long total;
+static gsl_rng *rng; /* one stream for all cases, seeded in main */
 
 static void plant(gsl_rng *r)
 {
@@ -132,14 +133,11 @@ static void check_stats(const rh_switch *w, const char *label)
           (len[NDWELL - 1] - 1) * DT);
 }
 
-int main(void)
+/* 1. the stress series */
+static void stress_series(void)
 {
-    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
-    gsl_rng_set(r, 12345);
-    plant(r);
+    gsl_rng *r = rng;
     rh_switch w;
-
-    /* 1. the stress series */
     CHECK(rh_switch_init(&w, RH_SW_SXY, 1e-3, 3e-3, 1) == 0, "init on sxy, low 1e-3, high 3e-3");
     CHECK(w.state == RH_SW_UNKNOWN, "the state is unknown before the first sample");
     long at[NDWELL];
@@ -159,8 +157,12 @@ int main(void)
     CHECK(bad == 0, "each at its planted step (the first sample of the new state)");
     check_stats(&w, "sxy");
     CHECK(w.state == RH_SW_FLUID, "the series ends fluid (%s)", rh_switch_state_name(w.state));
+}
 
-    /* 2. hysteresis: values between the thresholds and excursions within a state */
+/* 2. hysteresis: values between the thresholds and excursions within a state */
+static void hysteresis(void)
+{
+    rh_switch w;
     rh_switch_init(&w, RH_SW_SXY, 1e-3, 3e-3, 1);
     s = 0;
     int any = 0;
@@ -179,16 +181,28 @@ int main(void)
     CHECK(!any && w.state == RH_SW_SOLID, "excursions down to just above low do not switch back");
     CHECK(isnan(w.left_strain) && isnan(w.left_time),
           "the first switch left a dwell whose beginning was not seen (NaN)");
+}
 
-    /* 3. the same series as rates: low values are solid */
+/* 3. the same series as rates: low values are solid */
+static void rate_series(void)
+{
+    gsl_rng *r = rng;
+    rh_switch w;
+    long at[NDWELL];
+    int nsw, order_ok;
     CHECK(rh_switch_init(&w, RH_SW_RATE, 1e-6 / 3e-3, 1e-6 / 1e-3, 1) == 0, "init on rate");
     gsl_rng_set(r, 777);
     feed_series(&w, r, 1, at, &nsw, &order_ok);
     CHECK(nsw == NDWELL - 1 && order_ok,
           "rates: the %d planted switches, fluid -> solid first (low rate = solid)", nsw);
     check_stats(&w, "rate");
+}
 
-    /* 4. smoothing */
+/* 4. smoothing */
+static void smoothing(void)
+{
+    rh_switch w;
+    int any;
     rh_switch_init(&w, RH_SW_SXY, 1e-3, 3e-3, 20);
     s = 0;
     for (int i = 0; i < 200; i++)
@@ -201,8 +215,12 @@ int main(void)
     for (int i = 0; i < 200 && lag < 0; i++)
         if (feed(&w, 1e-2)) lag = i;
     CHECK(lag >= 3 && lag <= 20, "a lasting jump to 1e-2 switches %ld samples late", lag);
+}
 
-    /* 5. edges */
+/* 5. edges */
+static void edges(void)
+{
+    rh_switch w;
     CHECK(rh_switch_init(&w, RH_SW_SXY, 2, 1, 1) == RH_ERANGE &&
               rh_switch_init(&w, RH_SW_SXY, NAN, 1, 1) == RH_ERANGE &&
               rh_switch_init(&w, RH_SW_SXY, 0, INFINITY, 1) == RH_ERANGE &&
@@ -220,8 +238,12 @@ int main(void)
               w.state == RH_SW_UNKNOWN,
           "reset keeps the thresholds, forgets the state and the counts");
     rh_switch_result(&w, &(rh_switch_res){0});
+}
 
-    /* thresholds from a bimodal fit */
+/* thresholds from a bimodal fit */
+static void bimodal_thresholds(void)
+{
+    gsl_rng *r = rng;
     size_t n = (size_t)total;
     double *x = malloc(n * sizeof *x);
     gsl_rng_set(r, 99);
@@ -242,6 +264,22 @@ int main(void)
     CHECK(rc == 0 && rh_switch_from_bimodal(&b, &lo, &hi) == RH_ESTATE,
           "a single peak: no thresholds (RH_ESTATE)");
     free(x);
-    gsl_rng_free(r);
-    return tu_finish("test_switch");
+}
+
+static const tu_case cases[] = {TU_CASE(stress_series),
+                                TU_CASE(hysteresis),
+                                TU_CASE(rate_series),
+                                TU_CASE(smoothing),
+                                TU_CASE(edges),
+                                TU_CASE(bimodal_thresholds),
+                                {0}};
+
+int main(int argc, char **argv)
+{
+    rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, 12345);
+    plant(rng);
+    int rc = tu_main(argc, argv, cases);
+    gsl_rng_free(rng);
+    return rc;
 }

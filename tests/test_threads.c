@@ -206,16 +206,41 @@ static void test_profile(int nt)
     rh_sim_free(a), rh_sim_free(b);
 }
 
-int main(void)
+static int nt; /* the threads this machine gives (1 or 2), found in main */
+
+static void reproducible(void)
+{
+    test_reproducible(nt);
+}
+
+static void round_off(void)
+{
+    if (nt > 1) test_round_off(nt);
+}
+
+static void thread_switch(void)
+{
+    test_switch(nt);
+}
+
+static void profile_1(void)
+{
+    test_profile(1);
+}
+
+static void profile_nt(void)
+{
+    if (nt > 1) test_profile(nt);
+}
+
+static const tu_case cases[] = {TU_CASE(reproducible), TU_CASE(round_off),  TU_CASE(thread_switch),
+                                TU_CASE(profile_1),    TU_CASE(profile_nt), {0}};
+
+int main(int argc, char **argv)
 {
     rh_sim *probe = make(100, 1.0, NULL, 0.0);
-    const int nt = rh_sim_set_threads(probe, 2);
+    nt = rh_sim_set_threads(probe, 2);
     rh_sim_free(probe);
     if (nt < 2) printf("only 1 thread here (no OpenMP or one processor): 1-thread checks only\n");
-    test_reproducible(nt);
-    if (nt > 1) test_round_off(nt);
-    test_switch(nt);
-    test_profile(1);
-    if (nt > 1) test_profile(nt);
-    return tu_finish("test_threads");
+    return tu_main(argc, argv, cases);
 }
