@@ -1,5 +1,24 @@
-# Every tests/test_*.c is one test program (one ctest test, run in its own process);
-# every tests/test_*.sh is a shell test that gets the build's bin/ directory as $1.
+# Every tests/test_*.c is one test program (one ctest test, run in its own process), written
+# with tests/testutil.h: `build/bin/test_x --list` names its cases, `build/bin/test_x case ...`
+# runs only those; every tests/test_*.sh is a shell test that gets the build's bin/ directory
+# as $1.
+#
+# Each C test's timeout is 5 times its measured time, at least 30 s.  The times are seconds
+# in the Release build on the 2-core development machine under load (a whole ctest run beside
+# other work, measured for issue 19); a sanitizer build (RHEOD_SANITIZE) runs 3-10 times
+# slower, so its timeouts are 10 times longer.  A new test without a time here gets 600 s
+# until it is measured.
+set(RHEOD_TEST_SECONDS
+    test_budget 11        test_checkpoint 42    test_conservation 4   test_contact 2
+    test_corr 17          test_datadir 1        test_files_hostile 32 test_h5md 33
+    test_hard_cases 3     test_hist 9           test_lammps_data 24   test_lees_edwards 1
+    test_limits 39        test_measure 4        test_neighbor 4       test_osc_phase 1
+    test_oscillate 7      test_preset 1         test_protocol 1       test_recoil 10
+    test_stats 7          test_stress_control 19 test_switch 2        test_threads 43)
+set(rheod_test_scale 5)
+if(RHEOD_SANITIZE)
+  set(rheod_test_scale 50)
+endif()
 file(GLOB RHEOD_C_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
 foreach(src ${RHEOD_C_TESTS})
   get_filename_component(name ${src} NAME_WE)
@@ -7,7 +26,18 @@ foreach(src ${RHEOD_C_TESTS})
   target_link_libraries(${name} PRIVATE rheod_core rheod_protocol)
   rheod_warnings(${name})
   add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES TIMEOUT 600)
+  list(FIND RHEOD_TEST_SECONDS ${name} at)
+  if(at LESS 0)
+    set(timeout 600)
+  else()
+    math(EXPR at "${at} + 1")
+    list(GET RHEOD_TEST_SECONDS ${at} secs)
+    math(EXPR timeout "${secs} * ${rheod_test_scale}")
+    if(timeout LESS 30)
+      set(timeout 30)
+    endif()
+  endif()
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout})
 endforeach()
 file(GLOB RHEOD_SH_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.sh)
 foreach(src ${RHEOD_SH_TESTS})
