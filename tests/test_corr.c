@@ -139,7 +139,7 @@ static void test_lees_edwards(void)
     for (int i = 0; i < N; i++)
         x2[i] = x[i];
     one_sample(x2, y2, v, N, L, off, width, NB, C2, n2);
-    CHECK(max_diff(n1, n2, NB) > 0, "ignoring the offset went unnoticed");
+    CHECK(max_diff(n1, n2, NB) > 0, "ignoring the offset is noticed");
 
     /* a shift along x (positions left unwrapped) and an offset one box larger */
     for (int i = 0; i < N; i++)
@@ -292,16 +292,16 @@ static void test_scale(void)
 static void test_corr_args(void)
 {
     rh_corr c;
-    CHECK(rh_corr_init(&c, 10, 1, 1) == RH_EINVAL, "1 bin accepted");
+    CHECK(rh_corr_init(&c, 10, 1, 1) == RH_EINVAL, "1 bin refused");
     CHECK(rh_corr_init(&c, 10, RH_CORR_MAX_BINS + 1, 1) == RH_EINVAL, "too many bins");
-    CHECK(rh_corr_init(&c, 10, 10, 6) == RH_EINVAL, "width > L/2 accepted");
-    CHECK(rh_corr_init(&c, -1, 10, 1) == RH_EINVAL, "negative L accepted");
+    CHECK(rh_corr_init(&c, 10, 10, 6) == RH_EINVAL, "width > L/2 refused");
+    CHECK(rh_corr_init(&c, -1, 10, 1) == RH_EINVAL, "negative L refused");
     CHECK(rh_corr_init(&c, 100, 20, 1) == 0, "init");
     double xb[20], C[20], err[20];
     CHECK(rh_corr_result(&c, xb, C, err, NULL) == RH_ESTATE && err[3] < 0 && C[3] == 0,
           "result before samples");
     double x[3] = {1, 2, 3}, y[3] = {1, 1.5, 50}, v[3] = {1, NAN, 1};
-    CHECK(rh_corr_sample(&c, x, y, v, 3, 0) == RH_EINVAL && c.nsamples == 0, "NaN accepted");
+    CHECK(rh_corr_sample(&c, x, y, v, 3, 0) == RH_EINVAL && c.nsamples == 0, "NaN refused");
     v[1] = -1;
     CHECK(rh_corr_sample(&c, x, y, v, 3, 0) == 0, "sample");
     rh_corr_result(&c, xb, C, err, NULL);
@@ -412,7 +412,7 @@ static void test_fit(void)
     printf("fit of one exponential: rc %d a %.3g xi %.3g +- %.3g B %.3g\n", rc, f.a, f.xi, f.xi_err,
            f.B);
     CHECK((rc == 0 || rc == RH_EUNSTABLE) && fit_finite(&f), "single exponential: rc %d", rc);
-    CHECK(rh_corr_fit_xi(NULL, C, e, N, 0, &f) == RH_EINVAL, "NULL accepted");
+    CHECK(rh_corr_fit_xi(NULL, C, e, N, 0, &f) == RH_EINVAL, "NULL refused");
 }
 
 static void test_minimum(void)
@@ -515,7 +515,7 @@ static void test_int_length(void)
     CHECK(rc == 0 && fabs(q.x_zero - xz) < 5e-3 && fabs(q.xi_int - exact) < 0.02,
           "xmin 1 and a hole: zero %.4f, xi_int %.4f", q.x_zero, q.xi_int);
     CHECK(rh_corr_int_length(x, C, e, N, 1e3, &q) == RH_ERANGE && q.xi_int == 0, "no usable point");
-    CHECK(rh_corr_int_length(NULL, C, e, N, 0, &q) == RH_EINVAL, "NULL accepted");
+    CHECK(rh_corr_int_length(NULL, C, e, N, 0, &q) == RH_EINVAL, "NULL refused");
 }
 
 static const tu_case cases[] = {TU_CASE(test_reference),  TU_CASE(test_lees_edwards),

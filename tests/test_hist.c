@@ -84,7 +84,7 @@ static void test_gaussian_hist(void)
     for (int i = 0; i < h.nbins; i++)
         h.density[i] *= 1.05;
     double c2bad = hist_chi2(&h, cdf_gauss, p, 1, &zmax);
-    CHECK(c2bad > 1.8, "5%% error in the density not seen: chi2/dof %.3f", c2bad);
+    CHECK(c2bad > 1.8, "5%% error in the density seen: chi2/dof %.3f", c2bad);
     rh_hist_free(&h);
     rh_hist_free(&h); /* harmless */
 
@@ -151,8 +151,8 @@ static void test_log_hist(void)
     rh_hist_free(&h);
 
     CHECK(rh_hist_compute(x, n, 30, -1, 10, 1, &h) == RH_EINVAL && h.edges == NULL,
-          "log bins with lo <= 0 accepted");
-    CHECK(rh_hist_compute(x, n, 0, 0, 0, 0, &h) == RH_EINVAL, "0 bins accepted");
+          "log bins with lo <= 0 refused");
+    CHECK(rh_hist_compute(x, n, 0, 0, 0, 0, &h) == RH_EINVAL, "0 bins refused");
     CHECK(rh_hist_compute(x + npos, nneg + nzero, 10, 0, 0, 1, &h) == RH_ERANGE,
           "no positive sample for log bins");
     double c[5] = {2, 2, 2, 2, 2};
@@ -317,11 +317,11 @@ static void test_bimodal(void)
     CHECK(pull2 > 0.7 && pull2 < 1.4, "<pull^2> %.3f", pull2);
 
     /* refusals */
-    CHECK(rh_bimodal_fit(x, 7, 0, &b) == RH_ERANGE, "7 samples accepted");
+    CHECK(rh_bimodal_fit(x, 7, 0, &b) == RH_ERANGE, "7 samples refused");
     for (size_t i = 0; i < 100; i++)
         x[i] = 4;
     CHECK(rh_bimodal_fit(x, 100, 0, &b) == RH_ERANGE && !b.bimodal, "constant sample");
-    CHECK(rh_bimodal_fit(x, 100, 8, &b) == RH_EINVAL, "bad flag accepted");
+    CHECK(rh_bimodal_fit(x, 100, 8, &b) == RH_EINVAL, "bad flag refused");
     for (size_t i = 0; i < 100; i++)
         x[i] = -(double)i;
     CHECK(rh_bimodal_fit(x, 100, RH_BIMODAL_LOG, &b) == RH_ERANGE && b.n_dropped == 100,

@@ -120,8 +120,8 @@ static void test_short(void)
     CHECK(rh_block_result(&b, &res) == RH_ESTATE, "empty accumulator not refused");
     rh_block_add(&b, 1.5);
     CHECK(rh_block_result(&b, &res) == RH_ESTATE && res.mean == 1.5 && res.err == 0, "one sample");
-    CHECK(rh_block_add(&b, NAN) == RH_EINVAL && b.count == 1, "NaN accepted");
-    CHECK(rh_block_add(&b, INFINITY) == RH_EINVAL && b.count == 1, "inf accepted");
+    CHECK(rh_block_add(&b, NAN) == RH_EINVAL && b.count == 1, "NaN refused");
+    CHECK(rh_block_add(&b, INFINITY) == RH_EINVAL && b.count == 1, "inf refused");
 
     /* an integrated correlation time of ~100 samples and 1000 or 8000 samples: flagged,
      * with the error taken at the largest level that still has 16 blocks */
@@ -205,7 +205,7 @@ static void test_shift_and_copy(void)
 static void test_ring(void)
 {
     rh_series s;
-    CHECK(rh_series_init(&s, 0) == RH_EINVAL, "capacity 0 accepted");
+    CHECK(rh_series_init(&s, 0) == RH_EINVAL, "capacity 0 refused");
     CHECK(rh_series_init(&s, 1000) == 0, "init");
     for (int i = 0; i < 2500; i++)
         rh_series_push(&s, 1e-3 * i, i);
@@ -220,7 +220,7 @@ static void test_ring(void)
               gb[4] == 1e-3 * 1514,
           "copy");
     CHECK(rh_series_copy(&s, 998, 5, gb, buf) == RH_ERANGE, "copy past the end");
-    CHECK(rh_series_push(&s, NAN, 1) == RH_EINVAL && s.total == 2500, "NaN strain accepted");
+    CHECK(rh_series_push(&s, NAN, 1) == RH_EINVAL && s.total == 2500, "NaN strain refused");
     rh_series_clear(&s);
     CHECK(rh_series_count(&s) == 0 && rh_series_get(&s, 0, &g, &v) == RH_ERANGE, "clear");
     rh_series_free(&s);
@@ -308,18 +308,18 @@ static void test_drift(void)
           "wrapped window differs");
 
     /* refused input */
-    CHECK(rh_series_drift(&s, 0, 15, &d) == RH_ERANGE, "15 samples accepted");
-    CHECK(rh_series_drift(&s, 4990, 20, &d) == RH_ERANGE, "window past the end accepted");
+    CHECK(rh_series_drift(&s, 0, 15, &d) == RH_ERANGE, "15 samples refused");
+    CHECK(rh_series_drift(&s, 4990, 20, &d) == RH_ERANGE, "window past the end refused");
     CHECK(rh_series_drift(&s, 0, 20, &d) == 0 && d.nblocks == 4, "20 samples: %d blocks",
           d.nblocks);
     rh_series_clear(&s);
     for (int i = 0; i < 100; i++)
         rh_series_push(&s, i == 50 ? 0 : dg * i, 1);
-    CHECK(rh_series_drift(&s, 0, 100, &d) == RH_EINVAL, "decreasing strain accepted");
+    CHECK(rh_series_drift(&s, 0, 100, &d) == RH_EINVAL, "decreasing strain refused");
     rh_series_clear(&s);
     for (int i = 0; i < 100; i++)
         rh_series_push(&s, 0.5, i);
-    CHECK(rh_series_drift(&s, 0, 100, &d) == RH_EINVAL, "constant strain accepted");
+    CHECK(rh_series_drift(&s, 0, 100, &d) == RH_EINVAL, "constant strain refused");
     rh_series_clear(&s);
     for (int i = 0; i < 100; i++)
         rh_series_push(&s, dg * i, 2);
