@@ -4,17 +4,18 @@
 # as $1.
 #
 # Each C test's timeout is 5 times its measured time, at least 30 s.  The times are seconds
-# in the Release build on the 2-core development machine under load (a whole ctest run beside
-# other work, measured for issue 19); a sanitizer build (RHEOD_SANITIZE) runs 3-10 times
-# slower, so its timeouts are 10 times longer.  A new test without a time here gets 600 s
-# until it is measured.
+# in the Release build on the 2-core development machine, the longer of two runs while other
+# builds and a campaign shared it (measured for issue 19: the same test took up to 5 times
+# longer in the busier run); a sanitizer build (RHEOD_SANITIZE) runs 3-10 times slower, so its
+# timeouts are 10 times longer.  A new test without a time here gets 600 s until it is
+# measured.
 set(RHEOD_TEST_SECONDS
-    test_budget 11        test_checkpoint 42    test_conservation 4   test_contact 2
-    test_corr 17          test_datadir 1        test_files_hostile 32 test_h5md 33
-    test_hard_cases 3     test_hist 9           test_lammps_data 24   test_lees_edwards 1
-    test_limits 39        test_measure 4        test_neighbor 4       test_osc_phase 1
-    test_oscillate 7      test_preset 1         test_protocol 1       test_recoil 10
-    test_stats 7          test_stress_control 19 test_switch 2        test_threads 43)
+    test_budget 11          test_checkpoint 84      test_conservation 6     test_contact 2
+    test_corr 20            test_datadir 1          test_files_hostile 35   test_h5md 54
+    test_hard_cases 9       test_hist 34            test_lammps_data 26     test_lees_edwards 2
+    test_limits 56          test_measure 14         test_neighbor 17        test_osc_phase 1
+    test_oscillate 36       test_preset 2           test_protocol 2         test_recoil 38
+    test_stats 17           test_stress_control 42  test_switch 2           test_threads 43)
 set(rheod_test_scale 5)
 if(RHEOD_SANITIZE)
   set(rheod_test_scale 50)
