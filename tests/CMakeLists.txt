@@ -3,34 +3,38 @@
 # runs only those; every tests/test_*.sh is a shell test that gets the build's bin/ directory
 # as $1.
 #
-# Each C test's timeout is 5 times its measured time, at least 30 s.  The times are seconds
-# in the Release build on the 2-core development machine, the longer of two runs while other
-# builds and a campaign shared it (measured for issue 19: the same test took up to 5 times
-# longer in the busier run); a sanitizer build (RHEOD_SANITIZE) runs 3-10 times slower, so its
-# timeouts are 10 times longer.  A new test without a time here gets 600 s until it is
-# measured.
+# Each test's timeout is 5 times its measured time, at least 30 s.  The times are seconds in
+# the Release build on the 2-core development machine.  For a C test it is the longer of two
+# runs while other builds and a campaign shared the machine (measured for issue 19: the same
+# test took up to 5 times longer in the busier run); for a shell test one run (ctest -j1)
+# beside a campaign: most of a shell test's time is waiting on the daemon, which varies less
+# with the load.  A sanitizer build (RHEOD_SANITIZE) runs 3-10 times slower, so its timeouts
+# are 10 times longer.  A new test without a time here gets 600 s until it is measured.
 set(RHEOD_TEST_SECONDS
     test_budget 11          test_checkpoint 84      test_conservation 6     test_contact 2
     test_corr 20            test_datadir 1          test_files_hostile 35   test_h5md 54
     test_hard_cases 9       test_hist 34            test_lammps_data 26     test_lees_edwards 2
     test_limits 56          test_measure 14         test_neighbor 17        test_osc_phase 1
     test_oscillate 36       test_preset 2           test_protocol 2         test_recoil 38
-    test_stats 17           test_stress_control 42  test_switch 2           test_threads 43)
+    test_stats 17           test_stress_control 42  test_switch 2           test_threads 43
+    test_campaign 173               test_daemon_analysis 3          test_daemon_badinput 8
+    test_daemon_bounds 9            test_daemon_clients 12          test_daemon_config 3
+    test_daemon_doc 4               test_daemon_files 11            test_daemon_full_disk 2
+    test_daemon_hostile_files 13    test_daemon_lifecycle 7         test_daemon_messages 2
+    test_daemon_preset 3            test_daemon_session 5           test_daemon_signals 20
+    test_daemon_slow 20             test_daemon_stalled 216         test_daemon_stream 3
+    test_daemon_stress 11           test_daemon_tcp 3               test_docs_in_step 3
+    test_python_client 7            test_rheoctl 8                  test_rheoctl_fake 6
+    test_rheometer_osc 32           test_rheometer_tests 19         test_series_tool 3)
 set(rheod_test_scale 5)
 if(RHEOD_SANITIZE)
   set(rheod_test_scale 50)
 endif()
-file(GLOB RHEOD_C_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
-foreach(src ${RHEOD_C_TESTS})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE rheod_core rheod_protocol)
-  rheod_warnings(${name})
-  add_test(NAME ${name} COMMAND ${name})
+# Sets the TIMEOUT of the test name from RHEOD_TEST_SECONDS (600 s when it has no time there).
+function(rheod_test_timeout name)
   list(FIND RHEOD_TEST_SECONDS ${name} at)
-  if(at LESS 0)
-    set(timeout 600)
-  else()
+  set(timeout 600)
+  if(at GREATER_EQUAL 0)
     math(EXPR at "${at} + 1")
     list(GET RHEOD_TEST_SECONDS ${at} secs)
     math(EXPR timeout "${secs} * ${rheod_test_scale}")
@@ -39,12 +43,21 @@ foreach(src ${RHEOD_C_TESTS})
     endif()
   endif()
   set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout})
+endfunction()
+file(GLOB RHEOD_C_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
+foreach(src ${RHEOD_C_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE rheod_core rheod_protocol)
+  rheod_warnings(${name})
+  add_test(NAME ${name} COMMAND ${name})
+  rheod_test_timeout(${name})
 endforeach()
 file(GLOB RHEOD_SH_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.sh)
 foreach(src ${RHEOD_SH_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_test(NAME ${name} COMMAND bash ${src} ${PROJECT_BINARY_DIR}/bin)
-  set_tests_properties(${name} PROPERTIES TIMEOUT 600)
+  rheod_test_timeout(${name})
 endforeach()
 # test_rheoview.sh needs chromium and node; it exits 77 when it cannot install them.
 if(TEST test_rheoview)
