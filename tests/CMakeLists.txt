@@ -4,19 +4,20 @@
 # as $1.
 #
 # Each test's timeout is 5 times its measured time, at least 30 s.  The times are seconds in
-# the Release build on the 2-core development machine.  For a C test it is the longer of two
-# runs while other builds and a campaign shared the machine (measured for issue 19: the same
-# test took up to 5 times longer in the busier run); for a shell test one run (ctest -j1)
-# beside a campaign: most of a shell test's time is waiting on the daemon, which varies less
-# with the load.  A sanitizer build (RHEOD_SANITIZE) runs 3-10 times slower, so its timeouts
-# are 10 times longer.  A new test without a time here gets 600 s until it is measured.
+# the Release build on the 2-core development machine.  For a C test it is the longest of three
+# runs (two one test at a time, one under ctest -j2) while other builds and a campaign shared
+# the machine (measured for issue 19: the same test took up to 5 times longer in the busiest
+# run); for a shell test one run (ctest -j1) beside a campaign: most of a shell test's time is
+# waiting on the daemon, which varies less with the load.  A sanitizer build (RHEOD_SANITIZE)
+# runs 3-10 times slower, so its timeouts are 10 times longer.  A new test without a time here
+# gets 600 s until it is measured.
 set(RHEOD_TEST_SECONDS
     test_budget 11          test_checkpoint 84      test_conservation 6     test_contact 2
     test_corr 20            test_datadir 1          test_files_hostile 35   test_h5md 54
     test_hard_cases 9       test_hist 34            test_lammps_data 26     test_lees_edwards 2
     test_limits 56          test_measure 14         test_neighbor 17        test_osc_phase 1
     test_oscillate 36       test_preset 2           test_protocol 2         test_recoil 38
-    test_stats 17           test_stress_control 42  test_switch 2           test_threads 43
+    test_stats 17           test_stress_control 44  test_switch 2           test_threads 68
     test_campaign 173               test_daemon_analysis 3          test_daemon_badinput 8
     test_daemon_bounds 9            test_daemon_clients 12          test_daemon_config 3
     test_daemon_doc 4               test_daemon_files 11            test_daemon_full_disk 2
