@@ -11,20 +11,9 @@
 
 #include "corr.h"
 #include "error.h"
+#include "testutil.h"
 
-static int n_pass, n_fail;
-
-#define CHECK(cond, ...)                                                                           \
-    do {                                                                                           \
-        if (cond) {                                                                                \
-            n_pass++;                                                                              \
-        } else {                                                                                   \
-            n_fail++;                                                                              \
-            printf("FAIL %s:%d: ", __FILE__, __LINE__);                                            \
-            printf(__VA_ARGS__);                                                                   \
-            printf("\n");                                                                          \
-        }                                                                                          \
-    } while (0)
+static gsl_rng *rng; /* one stream for all cases, seeded in main */
 
 static const double PI = 3.14159265358979323846;
 
@@ -95,8 +84,9 @@ static void random_config(gsl_rng *r, int n, double L, double *x, double *y, dou
     }
 }
 
-static void test_reference(gsl_rng *r)
+static void test_reference(void)
 {
+    gsl_rng *r = rng;
     enum { N = 600, NB = 50 };
     const double L = 20;
     double x[N], y[N], v[N], C1[NB], C2[NB], n1[NB], n2[NB];
@@ -122,8 +112,9 @@ static void test_reference(gsl_rng *r)
     }
 }
 
-static void test_lees_edwards(gsl_rng *r)
+static void test_lees_edwards(void)
 {
+    gsl_rng *r = rng;
     enum { N = 1500, NB = 40 };
     const double L = 30, off = 11.7, width = 0.8;
     static double x[N], y[N], v[N], x2[N], y2[N];
@@ -148,7 +139,7 @@ static void test_lees_edwards(gsl_rng *r)
     for (int i = 0; i < N; i++)
         x2[i] = x[i];
     one_sample(x2, y2, v, N, L, off, width, NB, C2, n2);
-    CHECK(max_diff(n1, n2, NB) > 0, "ignoring the offset went unnoticed");
+    CHECK(max_diff(n1, n2, NB) > 0, "ignoring the offset is noticed");
 
     /* a shift along x (positions left unwrapped) and an offset one box larger */
     for (int i = 0; i < N; i++)
@@ -165,8 +156,9 @@ static void test_lees_edwards(gsl_rng *r)
           n2[b], C2[b]);
 }
 
-static void test_cosine(gsl_rng *r)
+static void test_cosine(void)
 {
+    gsl_rng *r = rng;
     enum { N = 4000, NB = 41 };
     const double L = 40, k = 2 * PI / L;
     static double x[N], y[N], vc[N], vs[N];
@@ -200,8 +192,9 @@ static void test_cosine(gsl_rng *r)
  * exponential exp(-|x|/l).  lambda in [0.6, 1.4] makes <v^2> of a sample fluctuate, as the
  * velocity scale of a sheared packing does, so the error of the normalised C depends on the
  * covariance of pair and self terms. */
-static void test_spectrum(gsl_rng *r)
+static void test_spectrum(void)
 {
+    gsl_rng *r = rng;
     /* RUNS independent accumulations of NS samples: the bins of one curve are strongly
      * correlated (each sample shifts the whole curve), so only the pool over runs tests
      * the error bars with some precision */
@@ -268,8 +261,9 @@ static void test_spectrum(gsl_rng *r)
 /* Samples that differ only by a global velocity scale, v_s = lambda_s v_0, have one and the
  * same normalised C: the scatter of the pair sums is entirely that of <v^2>, and the error
  * of the normalised curve must vanish (it would not without the covariance terms). */
-static void test_scale(gsl_rng *r)
+static void test_scale(void)
 {
+    gsl_rng *r = rng;
     enum { N = 800, NB = 30 };
     const double L = 25;
     static double x[N], y[N], v0[N], v[N];
@@ -298,16 +292,16 @@ static void test_scale(gsl_rng *r)
 static void test_corr_args(void)
 {
     rh_corr c;
-    CHECK(rh_corr_init(&c, 10, 1, 1) == RH_EINVAL, "1 bin accepted");
+    CHECK(rh_corr_init(&c, 10, 1, 1) == RH_EINVAL, "1 bin refused");
     CHECK(rh_corr_init(&c, 10, RH_CORR_MAX_BINS + 1, 1) == RH_EINVAL, "too many bins");
-    CHECK(rh_corr_init(&c, 10, 10, 6) == RH_EINVAL, "width > L/2 accepted");
-    CHECK(rh_corr_init(&c, -1, 10, 1) == RH_EINVAL, "negative L accepted");
+    CHECK(rh_corr_init(&c, 10, 10, 6) == RH_EINVAL, "width > L/2 refused");
+    CHECK(rh_corr_init(&c, -1, 10, 1) == RH_EINVAL, "negative L refused");
     CHECK(rh_corr_init(&c, 100, 20, 1) == 0, "init");
     double xb[20], C[20], err[20];
     CHECK(rh_corr_result(&c, xb, C, err, NULL) == RH_ESTATE && err[3] < 0 && C[3] == 0,
           "result before samples");
     double x[3] = {1, 2, 3}, y[3] = {1, 1.5, 50}, v[3] = {1, NAN, 1};
-    CHECK(rh_corr_sample(&c, x, y, v, 3, 0) == RH_EINVAL && c.nsamples == 0, "NaN accepted");
+    CHECK(rh_corr_sample(&c, x, y, v, 3, 0) == RH_EINVAL && c.nsamples == 0, "NaN refused");
     v[1] = -1;
     CHECK(rh_corr_sample(&c, x, y, v, 3, 0) == 0, "sample");
     rh_corr_result(&c, xb, C, err, NULL);
@@ -341,8 +335,9 @@ static int fit_finite(const rh_xi_fit *f)
            isfinite(f->xi_err_scaled);
 }
 
-static void test_fit(gsl_rng *r)
+static void test_fit(void)
 {
+    gsl_rng *r = rng;
     enum { N = 100 };
     const double p[4] = {0.6, 0.8, 0.35, 6.0};
     double x[N], C[N], e[N];
@@ -417,7 +412,7 @@ static void test_fit(gsl_rng *r)
     printf("fit of one exponential: rc %d a %.3g xi %.3g +- %.3g B %.3g\n", rc, f.a, f.xi, f.xi_err,
            f.B);
     CHECK((rc == 0 || rc == RH_EUNSTABLE) && fit_finite(&f), "single exponential: rc %d", rc);
-    CHECK(rh_corr_fit_xi(NULL, C, e, N, 0, &f) == RH_EINVAL, "NULL accepted");
+    CHECK(rh_corr_fit_xi(NULL, C, e, N, 0, &f) == RH_EINVAL, "NULL refused");
 }
 
 static void test_minimum(void)
@@ -454,8 +449,9 @@ static void test_minimum(void)
  * pi/(2k), and its integral up to there is exact; noise of known err gives pulls whose
  * spread checks the propagated errors; a curve that stays positive gives the integral over
  * the range flagged has_zero = 0. */
-static void test_int_length(gsl_rng *r)
+static void test_int_length(void)
 {
+    gsl_rng *r = rng;
     enum { N = 101 };
     double x[N], C0[N], C[N], e[N];
     const double lam = 3, k = 2 * PI / 20, dx = 0.17;
@@ -519,23 +515,20 @@ static void test_int_length(gsl_rng *r)
     CHECK(rc == 0 && fabs(q.x_zero - xz) < 5e-3 && fabs(q.xi_int - exact) < 0.02,
           "xmin 1 and a hole: zero %.4f, xi_int %.4f", q.x_zero, q.xi_int);
     CHECK(rh_corr_int_length(x, C, e, N, 1e3, &q) == RH_ERANGE && q.xi_int == 0, "no usable point");
-    CHECK(rh_corr_int_length(NULL, C, e, N, 0, &q) == RH_EINVAL, "NULL accepted");
+    CHECK(rh_corr_int_length(NULL, C, e, N, 0, &q) == RH_EINVAL, "NULL refused");
 }
 
-int main(void)
+static const tu_case cases[] = {TU_CASE(test_reference),  TU_CASE(test_lees_edwards),
+                                TU_CASE(test_cosine),     TU_CASE(test_spectrum),
+                                TU_CASE(test_scale),      TU_CASE(test_corr_args),
+                                TU_CASE(test_fit),        TU_CASE(test_minimum),
+                                TU_CASE(test_int_length), {0}};
+
+int main(int argc, char **argv)
 {
-    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
-    gsl_rng_set(r, 2013);
-    test_reference(r);
-    test_lees_edwards(r);
-    test_cosine(r);
-    test_spectrum(r);
-    test_scale(r);
-    test_corr_args();
-    test_fit(r);
-    test_minimum();
-    test_int_length(r);
-    gsl_rng_free(r);
-    printf("test_corr: %d passed, %d failed\n", n_pass, n_fail);
-    return n_fail ? 1 : 0;
+    rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, 2013);
+    int rc = tu_main(argc, argv, cases);
+    gsl_rng_free(rng);
+    return rc;
 }

@@ -20,6 +20,7 @@
 #include "error.h"
 #include "h5md.h"
 #include "sim.h"
+#include "test_sample.h"
 #include "testutil.h"
 
 #define N     300
@@ -34,10 +35,9 @@ static rh_sim *make(void)
     p.n = N;
     p.phi = 0.8;
     p.seed = 11;
-    rh_sim *s;
     char why[256];
-    if (rh_sim_new(&s, &p, why, sizeof why) < 0 || rh_sim_prepare(s, why, sizeof why) < 0 ||
-        rh_sim_set_rate(s, 1e-3, why, sizeof why) < 0) {
+    rh_sim *s = ts_make_p(&p, why, sizeof why);
+    if (!s || rh_sim_set_rate(s, 1e-3, why, sizeof why) < 0) {
         printf("cannot make a sample: %s\n", why);
         exit(1);
     }
@@ -586,7 +586,9 @@ static void layout(void)
                                            "10 after the 10th");
     rh_h5md_close(r2, why, sizeof why);
     fo.flush_every = 0;
-    fo.flush_seconds = 0.05;
+    /* 1 s: three steps of this small sample take milliseconds even under ASan on a loaded
+     * machine (0.05 s did not: a batch went out before the wait) */
+    fo.flush_seconds = 1.0;
     snprintf(p2, sizeof p2, "%s/time.h5", dir);
     rc = rh_h5md_open(&r2, p2, s, &fo, why, sizeof why);
     for (int i = 0; rc == 0 && i < 3; i++) {
@@ -594,7 +596,7 @@ static void layout(void)
         rh_h5md_append(r2, s);
     }
     long before = rc == 0 ? rh_h5md_written(r2) : -1;
-    usleep(80000);
+    usleep(1100000);
     rh_sim_step(s);
     if (rc == 0) rh_h5md_append(r2, s);
     long after = rc == 0 ? rh_h5md_written(r2) : -1;
@@ -604,7 +606,7 @@ static void layout(void)
     int frc = rc == 0 ? rh_h5md_flush(r2) : -1;
     CHECK(rc == 0 && before == 0 && after == 4 && pend == 1 && frc == 0 &&
               rh_h5md_written(r2) == 5,
-          "flush_seconds=0.05: a batch once the time passed (%ld then %ld), rh_h5md_flush "
+          "flush_seconds=1: a batch once the time passed (%ld then %ld), rh_h5md_flush "
           "writes the rest",
           before, after);
     rh_h5md_close(r2, why, sizeof why);
@@ -830,7 +832,20 @@ static void crashes(int swmr, const ref *rf)
            mode, trials, n_inflight, n_open, n_batch, n_steps);
 }
 
-int main(void)
+/* A reference run, then the crashes of crashes(), without and with SWMR */
+static void recovery(void)
+{
+    ref rf;
+    rerun(&rf, 4 * 50);
+    crashes(0, &rf);
+    crashes(1, &rf);
+    ref_free(&rf);
+}
+
+static const tu_case cases[] = {TU_CASE(layout), TU_CASE(author_fallback), TU_CASE(recovery),
+                                {0}};
+
+int main(int argc, char **argv)
 {
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     const char *tmp = getenv("TMPDIR");
@@ -839,15 +854,9 @@ int main(void)
         perror("mkdtemp");
         return 1;
     }
-    layout();
-    author_fallback();
-    ref rf;
-    rerun(&rf, 4 * 50);
-    crashes(0, &rf);
-    crashes(1, &rf);
-    ref_free(&rf);
+    int rc = tu_main(argc, argv, cases);
     char cmd[700];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     if (system(cmd) != 0) printf("could not remove %s\n", dir);
-    return tu_finish("test_h5md");
+    return rc;
 }

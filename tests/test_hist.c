@@ -11,20 +11,9 @@
 
 #include "error.h"
 #include "hist.h"
+#include "testutil.h"
 
-static int n_pass, n_fail;
-
-#define CHECK(cond, ...)                                                                           \
-    do {                                                                                           \
-        if (cond) {                                                                                \
-            n_pass++;                                                                              \
-        } else {                                                                                   \
-            n_fail++;                                                                              \
-            printf("FAIL %s:%d: ", __FILE__, __LINE__);                                            \
-            printf(__VA_ARGS__);                                                                   \
-            printf("\n");                                                                          \
-        }                                                                                          \
-    } while (0)
+static gsl_rng *rng; /* one stream for all cases, seeded in main */
 
 typedef double (*cdf_fn)(double x, const double *p);
 
@@ -67,8 +56,9 @@ static double integral(const rh_hist_res *h)
     return s;
 }
 
-static void test_gaussian_hist(gsl_rng *r)
+static void test_gaussian_hist(void)
 {
+    gsl_rng *r = rng;
     const size_t n = 100000;
     double *x = malloc((n + 3) * sizeof(double));
     for (size_t i = 0; i < n; i++)
@@ -94,7 +84,7 @@ static void test_gaussian_hist(gsl_rng *r)
     for (int i = 0; i < h.nbins; i++)
         h.density[i] *= 1.05;
     double c2bad = hist_chi2(&h, cdf_gauss, p, 1, &zmax);
-    CHECK(c2bad > 1.8, "5%% error in the density not seen: chi2/dof %.3f", c2bad);
+    CHECK(c2bad > 1.8, "5%% error in the density seen: chi2/dof %.3f", c2bad);
     rh_hist_free(&h);
     rh_hist_free(&h); /* harmless */
 
@@ -123,8 +113,9 @@ static void test_gaussian_hist(gsl_rng *r)
     free(x);
 }
 
-static void test_log_hist(gsl_rng *r)
+static void test_log_hist(void)
 {
+    gsl_rng *r = rng;
     const size_t npos = 100000, nneg = 1000, nzero = 500, n = npos + nneg + nzero;
     double *x = malloc(n * sizeof(double));
     for (size_t i = 0; i < npos; i++)
@@ -160,8 +151,8 @@ static void test_log_hist(gsl_rng *r)
     rh_hist_free(&h);
 
     CHECK(rh_hist_compute(x, n, 30, -1, 10, 1, &h) == RH_EINVAL && h.edges == NULL,
-          "log bins with lo <= 0 accepted");
-    CHECK(rh_hist_compute(x, n, 0, 0, 0, 0, &h) == RH_EINVAL, "0 bins accepted");
+          "log bins with lo <= 0 refused");
+    CHECK(rh_hist_compute(x, n, 0, 0, 0, 0, &h) == RH_EINVAL, "0 bins refused");
     CHECK(rh_hist_compute(x + npos, nneg + nzero, 10, 0, 0, 1, &h) == RH_ERANGE,
           "no positive sample for log bins");
     double c[5] = {2, 2, 2, 2, 2};
@@ -183,8 +174,9 @@ static void print_bimodal(const char *what, const rh_bimodal *b)
            b->bimodal ? "bimodal" : "unimodal");
 }
 
-static void test_bimodal(gsl_rng *r)
+static void test_bimodal(void)
 {
+    gsl_rng *r = rng;
     const size_t n = 20000;
     double *x = malloc(n * sizeof(double));
     rh_bimodal b;
@@ -325,11 +317,11 @@ static void test_bimodal(gsl_rng *r)
     CHECK(pull2 > 0.7 && pull2 < 1.4, "<pull^2> %.3f", pull2);
 
     /* refusals */
-    CHECK(rh_bimodal_fit(x, 7, 0, &b) == RH_ERANGE, "7 samples accepted");
+    CHECK(rh_bimodal_fit(x, 7, 0, &b) == RH_ERANGE, "7 samples refused");
     for (size_t i = 0; i < 100; i++)
         x[i] = 4;
     CHECK(rh_bimodal_fit(x, 100, 0, &b) == RH_ERANGE && !b.bimodal, "constant sample");
-    CHECK(rh_bimodal_fit(x, 100, 8, &b) == RH_EINVAL, "bad flag accepted");
+    CHECK(rh_bimodal_fit(x, 100, 8, &b) == RH_EINVAL, "bad flag refused");
     for (size_t i = 0; i < 100; i++)
         x[i] = -(double)i;
     CHECK(rh_bimodal_fit(x, 100, RH_BIMODAL_LOG, &b) == RH_ERANGE && b.n_dropped == 100,
@@ -337,14 +329,14 @@ static void test_bimodal(gsl_rng *r)
     free(x);
 }
 
-int main(void)
+static const tu_case cases[] = {
+    TU_CASE(test_gaussian_hist), TU_CASE(test_log_hist), TU_CASE(test_bimodal), {0}};
+
+int main(int argc, char **argv)
 {
-    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
-    gsl_rng_set(r, 795);
-    test_gaussian_hist(r);
-    test_log_hist(r);
-    test_bimodal(r);
-    gsl_rng_free(r);
-    printf("test_hist: %d passed, %d failed\n", n_pass, n_fail);
-    return n_fail ? 1 : 0;
+    rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, 795);
+    int rc = tu_main(argc, argv, cases);
+    gsl_rng_free(rng);
+    return rc;
 }
