@@ -3,13 +3,15 @@
 # runs only those; every tests/test_*.sh is a shell test that gets the build's bin/ directory
 # as $1.
 #
-# Each test's timeout is 5 times its measured time, at least 30 s.  The times are seconds in
+# Each test's timeout is 10 times its measured time, at least 60 s.  The times are seconds in
 # the Release build on the 2-core development machine.  For a C test it is the longest of three
 # runs (two one test at a time, one under ctest -j2) while other builds and a campaign shared
 # the machine (measured for issue 19: the same test took up to 5 times longer in the busiest
 # run); for a shell test one run (ctest -j1) beside a campaign: most of a shell test's time is
 # waiting on the daemon, which varies less with the load.  A sanitizer build (RHEOD_SANITIZE)
-# runs 3-10 times slower, so its timeouts are 10 times longer.  A new test without a time here
+# runs 3-10 times slower, so its timeouts are 5 times longer again.  (5 times and 30 s were
+# tried first: on a machine loaded by a campaign and four builds the Release test_rheometer_osc
+# took 102 s against its 32, within a factor 5 but with no margin for a busier CI machine.)  A new test without a time here
 # gets 600 s until it is measured.
 set(RHEOD_TEST_SECONDS
     test_budget 11          test_checkpoint 84      test_conservation 6     test_contact 2
@@ -27,7 +29,7 @@ set(RHEOD_TEST_SECONDS
     test_daemon_stress 11           test_daemon_tcp 3               test_docs_in_step 3
     test_python_client 7            test_rheoctl 8                  test_rheoctl_fake 6
     test_rheometer_osc 32           test_rheometer_tests 19         test_series_tool 3)
-set(rheod_test_scale 5)
+set(rheod_test_scale 10)
 if(RHEOD_SANITIZE)
   set(rheod_test_scale 50)
 endif()
@@ -39,8 +41,8 @@ function(rheod_test_timeout name)
     math(EXPR at "${at} + 1")
     list(GET RHEOD_TEST_SECONDS ${at} secs)
     math(EXPR timeout "${secs} * ${rheod_test_scale}")
-    if(timeout LESS 30)
-      set(timeout 30)
+    if(timeout LESS 60)
+      set(timeout 60)
     endif()
   endif()
   set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout})
