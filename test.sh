@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# Sets up, builds and runs every test of rheod: the Release build (warnings are errors),
+# Sets up, builds and runs every test of rheod: the style checks (scripts/lint.sh: clang-format
+# on the C files, shellcheck on the shell scripts), the Release build (warnings are errors),
 # the same tests under AddressSanitizer + UndefinedBehaviorSanitizer, the threaded step
 # under ThreadSanitizer, and a short libFuzzer run of the protocol parser.  Ends with one
 # line `rheod tests: N passed, M failed, K skipped` (skipped: a test that needs a service
 # it cannot start here, exit 77, e.g. test_slurm when not root).
 set -uo pipefail
-cd "$(dirname "$0")"
+cd "$(dirname "$0")" || exit 1
 scripts/setup.sh || exit 1
 jobs=$(nproc)
 passed=0 failed=0 skipped=0
@@ -26,6 +27,25 @@ ctest_count() {
     failed=$((failed + bad))
     skipped=$((skipped + skip))
 }
+
+# Style, as two counted steps: clang-format over the C files, shellcheck over the shell
+# scripts (scripts/lint.sh says which files and at which severity); a tool that is missing
+# and could not be installed counts as skipped
+for check in format shell; do
+    echo "== style: scripts/lint.sh $check"
+    scripts/lint.sh "$check"
+    case $? in
+    0) passed=$((passed + 1)) ;;
+    77)
+        echo "style check $check: skipped (tool missing)"
+        skipped=$((skipped + 1))
+        ;;
+    *)
+        echo "style check $check: FAILED"
+        failed=$((failed + 1))
+        ;;
+    esac
+done
 
 echo "== tests (Release, -Werror)"
 ctest --test-dir build --output-on-failure -j"$jobs" 2>&1 | tee build/ctest.log
@@ -143,7 +163,7 @@ for t in lammps:tests/fuzz_corpus_lammps checkpoint:tests/fuzz_corpus_ckpt; do
         cp "${t#*:}"/* "build-fuzz/corpus_$name/"
         len=8192 # a checkpoint of 12 disks is 90 kB
         [ "$name" = fuzz_checkpoint ] && len=131072
-        if (cd build-fuzz && bin/$name -max_total_time="$file_secs" -max_len=$len \
+        if (cd build-fuzz && "bin/$name" -max_total_time="$file_secs" -max_len=$len \
             "corpus_$name" >"$name.log" 2>&1); then
             tail -n 1 "build-fuzz/$name.log"
             echo "$name: no crash in $file_secs s"

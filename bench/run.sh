@@ -55,7 +55,7 @@ for kv in "$@"; do
 done
 case "$build" in /*) ;; *) build=$root/$build ;; esac
 bench=$build/bin/rheod-bench daemon=$build/bin/rheod
-[ -x "$bench" ] && [ -x "$daemon" ] || {
+[[ -x $bench && -x $daemon ]] || {
     echo "run.sh: no $bench or $daemon: build first (cmake -S . -B build && cmake --build build)" >&2
     exit 2
 }
@@ -72,11 +72,11 @@ install_pkg() { # $1 command, $2 Debian package
     say "installing $2 (apt-get) ..."
     local sudo=""
     [ "$(id -u)" = 0 ] || sudo="sudo -n"
-    $sudo env DEBIAN_FRONTEND=noninteractive apt-get update -qq >/dev/null &&
-        $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$2" >/dev/null || {
+    if ! { $sudo env DEBIAN_FRONTEND=noninteractive apt-get update -qq >/dev/null &&
+        $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$2" >/dev/null; }; then
         say "could not install $2: LAMMPS runs skipped"
         return 1
-    }
+    fi
 }
 if [ "$lammps" = 1 ] && has speed; then
     install_pkg lmp lammps && install_pkg mpirun openmpi-bin || lammps=0
@@ -286,7 +286,7 @@ if has daemon; then
                 say "   round $q, processor $c: bare core: rate=$r"
                 best[core]=$(awk -v a="$r" -v b="${best[core]}" 'BEGIN { print (a > b ? a : b) }')
             else # 0: nobody subscribed
-                d=$(pin "$o" python3 "$here/daemon_run.py" "$sock" "$f" warm=2000 steps=20000 every=$what)
+                d=$(pin "$o" python3 "$here/daemon_run.py" "$sock" "$f" warm=2000 steps=20000 every="$what")
                 say "   round $q: daemon, stress every=$what: $d"
                 r=$(sed -n 's/.* rate=\([^ ]*\) .*/\1/p' <<<"$d")
                 best[$what]=$(awk -v a="$r" -v b="${best[$what]}" 'BEGIN { print (a > b ? a : b) }')

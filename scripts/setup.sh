@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 
 pkgs=(build-essential cmake pkg-config libuv1-dev libgsl-dev libhdf5-dev hdf5-tools
       gnuplot-nox socat netcat-openbsd clang libclang-rt-dev parallel
-      libmicrohttpd-dev)
+      libmicrohttpd-dev clang-format shellcheck)
 missing=()
 for p in "${pkgs[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -252,6 +252,7 @@ dl_send() {
 
 # dl_send_raw NAME FORMAT: sends printf FORMAT as is (escapes like \x00 allowed).
 dl_send_raw() {
+    # shellcheck disable=SC2059 # the bytes are given as a printf format on purpose
     printf "$2" >&"${DL_W[$1]}"
 }
 

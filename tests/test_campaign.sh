@@ -256,7 +256,7 @@ check "a campaign whose points changed is refused in the old directory" \
 # ---- the figures
 if command -v gnuplot > /dev/null 2>&1; then
     timeout 60 "$CAMP/figures.sh" "$tmp/local" --figdir "$tmp/figs" > "$tmp/log" 2>&1
-    check "figures.sh makes the six PNGs (exit $?)" test "$(ls "$tmp"/figs/local-fig[1-6]-*.png 2> /dev/null | wc -l)" = 6
+    check "figures.sh makes the six PNGs (exit $?)" test "$(find "$tmp/figs" -maxdepth 1 -name 'local-fig[1-6]-*.png' 2> /dev/null | wc -l)" = 6
 else
     echo "skip gnuplot is not installed: no figures"
 fi

@@ -116,7 +116,7 @@ for i in $(seq 1 20); do
     [ $us -gt $worst ] && worst=$us
     q=$(kv queued_us)
     qtotal=$((qtotal + q))
-    [ "$q" -gt $qworst ] && qworst=$q
+    [ "$q" -gt "$qworst" ] && qworst=$q
     sleep 0.02
 done
 dl_check "status answered during the N=4900 run" test "$(kv state)" = running

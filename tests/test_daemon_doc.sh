@@ -32,7 +32,7 @@ while read -r name; do
         $0 == h { f = 1; next }
         f && /^### / { exit }
         f && /^Usage: `/ { sub(/^Usage: `/, ""); sub(/`$/, ""); print; exit }' "$DOC")
-    help_usage=$(grep "^# $name[ ]" "$DL_TMP/help.lines" | sed 's/^# //; s/ -- .*//')
+    help_usage=$(grep "^# ${name}[ ]" "$DL_TMP/help.lines" | sed 's/^# //; s/ -- .*//')
     dl_check "usage of $name: doc '$doc_usage' = help '$help_usage'" \
         test -n "$doc_usage" -a "$doc_usage" = "$help_usage"
 done <"$DL_TMP/names.help"

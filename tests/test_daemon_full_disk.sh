@@ -44,7 +44,7 @@ dl_cmd a "save b.h5"
 dl_note "$DL_REPLY"
 dl_check "save b.h5 does not fit: err io ... No space left on device" \
     dl_prefix "$DL_REPLY" "err io cannot write checkpoint 'b.h5': No space left on device"
-left=$(ls -a "$(in_ns "")" | grep -c '\.tmp\.')
+left=$(find "$(in_ns "")" -maxdepth 1 -name '*.tmp.*' | wc -l)
 dl_check "no temporary file left in the data directory ($left)" test "$left" = 0
 dl_check "b.h5 does not exist" test ! -e "$(in_ns b.h5)"
 dl_cmd a "save b.h5"

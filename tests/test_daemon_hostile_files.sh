@@ -89,6 +89,7 @@ addr=$(h5ls -v "$data/g.h5/state/x" 2>/dev/null | sed -n 's/.*Location: *1:\([0-
 cp "$data/g.h5" "$data/b.h5"
 off=$((addr + 20))
 byte=$(od -An -tu1 -j "$off" -N1 "$data/b.h5" | tr -d ' ')
+# shellcheck disable=SC2059 # the format is one octal escape: the flipped byte itself
 printf "\\$(printf '%03o' $((byte ^ 16)))" | dd of="$data/b.h5" bs=1 seek="$off" conv=notrunc 2>/dev/null
 dl_cmd a "load b.h5"
 dl_check "one bit set in the object header of state/x: err io" dl_prefix "$DL_REPLY" "err io 'b.h5' is not a usable checkpoint"

@@ -32,7 +32,7 @@ dl_cmd a "set-param preset=nope"
 dl_check "unknown preset: err bad-argument" dl_prefix "$DL_REPLY" "err bad-argument "
 names=$(printf '%s' "$DL_REPLY" | sed -n 's/.*one of \([a-z0-9|-]*\).*/\1/p' | tr '|' '\n' | sort)
 dl_check "the daemon names its presets" test -n "$names"
-dl_check "the documented presets are the daemon's ($(echo $names))" \
+dl_check "the documented presets are the daemon's ($(paste -s -d " " - <<<"$names"))" \
     test "$names" = "$(sort "$DL_TMP/names.doc")"
 dl_cmd a "get-param preset"
 dl_check "a fresh daemon is preset=literal" test "$(kv preset)" = literal

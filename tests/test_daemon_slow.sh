@@ -38,14 +38,14 @@ for i in $(seq 1 25); do
     [ -n "$s" ] && [ "$s" -gt "$step_prev" ] || moving=0
     step_prev=${s:-0}
     r=$(dl_rss)
-    [ "${r:-0}" -gt $rssmax ] && rssmax=$r
+    [ "${r:-0}" -gt "$rssmax" ] && rssmax=$r
     dl_cmd work "get-stress" 20 && answered=$((answered + 1))
 done
 dl_check "worker: all 50 commands answered while the subscriber stalls" test $answered = 50
 dl_check "the run kept going meanwhile" test $moving = 1
 dl_check "status still lists the stalled subscriber" test "$subs" = 1
 dl_note "RSS peak while the subscriber stalls: $rssmax KiB (idle $rss0 KiB)"
-dl_check "RSS growth stays below $RSS_BOUND_KB KiB" test $((rssmax - rss0)) -lt $RSS_BOUND_KB
+dl_check "RSS growth stays below $RSS_BOUND_KB KiB" test $((rssmax - rss0)) -lt "$RSS_BOUND_KB"
 dl_cmd work "pause"
 dl_check "pause the run" dl_prefix "$DL_REPLY" "ok state=paused "
 
@@ -81,11 +81,11 @@ for i in $(seq 1 20); do
     sleep 0.2
     dl_cmd work "get-param seed" 20 && dl_prefix "$DL_REPLY" "ok seed=1 " && answered=$((answered + 1))
     r=$(dl_rss)
-    [ "${r:-0}" -gt $rssmax ] && rssmax=$r
+    [ "${r:-0}" -gt "$rssmax" ] && rssmax=$r
 done
 dl_check "worker answered while another client floods 'help' without reading" test $answered = 20
 dl_note "RSS peak during the flood: $rssmax KiB"
-dl_check "RSS growth during the flood stays below $RSS_BOUND_KB KiB" test $((rssmax - rss0)) -lt $RSS_BOUND_KB
+dl_check "RSS growth during the flood stays below $RSS_BOUND_KB KiB" test $((rssmax - rss0)) -lt "$RSS_BOUND_KB"
 dl_cmd work "status"
 dl_check "the flooding client is connected (throttled, not dropped)" test "$(kv clients)" = 2
 dl_check "the simulation is not starved by the flood (step $flood_step0 -> $(kv step))" \

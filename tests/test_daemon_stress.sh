@@ -171,7 +171,7 @@ dl_cmd a "get-moduli"
 dl_check "get-moduli: reply keys" \
     keys_are "running amplitude freq period_steps cycles skip done analysed gp gp_err gpp gpp_err tan_delta eta_star i3 i5 sxy_mean step"
 dl_check "get-moduli after the end: running=0, 2 cycles analysed" \
-    test "$(kv running)/$(kv analysed)/$(kv done)" = "0/2/3"
+    test "$(kv running)/$(kv analysed)/$(kv "done")" = "0/2/3"
 dl_check "jammed sample (phi 0.88): G' > 20 G'' > 0" \
     awk -v a="$(kv gp)" -v b="$(kv gpp)" 'BEGIN { exit !(a > 20 * b && b > 0) }'
 

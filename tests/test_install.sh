@@ -46,7 +46,7 @@ for f in "$SRC"/client/protocols/*.sh "$SRC"/client/campaign/*.sh; do
     d=$(basename "$(dirname "$f")")
     dl_check "installed: share/rheod/$d/$(basename "$f")" test -f "$P/share/rheod/$d/$(basename "$f")"
 done
-dl_check "no test program installed" test -z "$(ls "$P/bin" | grep '^test_')"
+dl_check "no test program installed" test -z "$(find "$P/bin" -maxdepth 1 -name 'test_*')"
 dl_check "the headers include only each other and the C library" \
     test -z "$(grep -h '^#include' "$P"/include/rheod/*.h | grep -vE '"(sim|params|control|error)\.h"|<std')"
 
@@ -124,16 +124,16 @@ while read -r name; do
         $0 == h { f = 1; next }
         f && /^\.S[SH] / { exit }
         f && /^Usage: / { sub(/^Usage: /, ""); gsub(/\\f[BRI]/, ""); gsub(/\\e/, "\\"); print; exit }' "$MAN7")
-    help_usage=$(grep "^# $name[ ]" "$DL_TMP/help.lines" | sed 's/^# //; s/ -- .*//')
+    help_usage=$(grep "^# ${name}[ ]" "$DL_TMP/help.lines" | sed 's/^# //; s/ -- .*//')
     if [ "$man_usage" != "$help_usage" ]; then
         n_bad=$((n_bad + 1))
         echo "#    $name: man '$man_usage', help '$help_usage'"
     fi
 done <"$DL_TMP/names.help"
-dl_check "rheod-protocol(7): each command's usage line is help's ($n_bad differ)" test $n_bad = 0
-for w in $(sed -n 's/.*X([A-Z]*, *-[0-9]*, *"\([a-z-]*\)".*/\1/p' "$SRC/core/error.h"); do
+dl_check "rheod-protocol(7): each command's usage line is help's ($n_bad differ)" test "$n_bad" = 0
+while read -r w; do
     grep -q "^\\\\fB$w\\\\fR\$" "$MAN7" || echo "$w" >>"$DL_TMP/words.missing"
-done
+done < <(sed -n 's/.*X([A-Z]*, *-[0-9]*, *"\([a-z-]*\)".*/\1/p' "$SRC/core/error.h")
 missing=$(cat "$DL_TMP/words.missing" 2>/dev/null | tr '\n' ' ')
 dl_check "rheod-protocol(7): every error word is described (missing: ${missing:-none})" \
     test ! -s "$DL_TMP/words.missing"
@@ -178,7 +178,7 @@ dl_check "completion: its set-param keys are exactly get-param's ($(wc -l <"$DL_
     cmp -s "$DL_TMP/keys.compl" "$DL_TMP/keys.daemon"
 
 streams=$(dl_oneshot "subscribe nope every=1" | sed -n 's/.*(streams: *\(.*\))$/\1/p' | tr ' ' '\n' | sort)
-dl_check "completion: 'rheoctl follow ' gives the daemon's streams ($(echo $streams))" \
+dl_check "completion: 'rheoctl follow ' gives the daemon's streams ($(paste -s -d " " - <<<"$streams"))" \
     test -n "$streams" -a "$(complete_words rheoctl follow "" | sort)" = "$streams"
 
 # rheoview, installed, finds its page beside its installed bin/

@@ -86,7 +86,6 @@ http_code() {
 cdp_start() {
     mkdir -p "$DL_TMP/profile"
     coproc CDP { exec node "$HERE/rheoview_cdp.js" "$CHROMIUM" "$1" "$DL_TMP/profile" 2>>"$DL_TMP/cdp.err"; }
-    CDP_PID=$CDP_PID
     local line
     IFS= read -r -t 60 -u "${CDP[0]}" line && [ "$line" = ready ]
 }
@@ -255,7 +254,7 @@ for k in sxy p eta mu_eff sxy_now p_now; do
     pv=$(js "document.getElementById('v-$k').dataset.value")
     dl_check "page $k = get-stress $k ($pv vs $(dl_kv "$gs" $k))" same "$pv" "$(dl_kv "$gs" $k)"
 done
-for k in strain gdot step done; do
+for k in strain gdot step "done"; do
     pv=$(js "document.getElementById('v-$k').dataset.value")
     dl_check "page $k = status $k ($pv vs $(dl_kv "$st" $k))" same "$pv" "$(dl_kv "$st" $k)"
 done
@@ -265,7 +264,7 @@ period=$(js 'fetch("/api/state").then(r => r.json()).then(j => j.conn.hist_perio
 dl_note "get-hist polled every $period s while running"
 pstep=$(dl_kv "$st" step)
 dl_check "a paused sample's histogram is fetched at once (the page's is of step $pstep)" \
-    js_wait 5 "/\\(step $pstep[;)]/.test(document.getElementById('hist-note').textContent)"
+    js_wait 5 "/\\(step ${pstep}[;)]/.test(document.getElementById('hist-note').textContent)"
 dl_cmd a "get-hist sxy bins=40"
 dl_check "page histogram verdict = get-hist bimodal ($(dl_kv "$DL_REPLY" bimodal))" \
     test "$(js "document.getElementById('hist-verdict').dataset.value")" = "$(dl_kv "$DL_REPLY" bimodal)"

@@ -98,13 +98,13 @@ cols() {
     awk -F'\t' -v cs="${*:2}" 'NR == 1 { n = split(cs, c, " "); for (j = 1; j <= n; j++) for (i = 1; i <= NF; i++) if ($i == c[j]) k[j] = i; next }
         { s = ""; for (j = 1; j <= n; j++) s = s $k[j] " "; print s }' "$1"
 }
-NUMS="id sigma sigma_err p p_err diss_drag z samples xi C_min bc"
+NUMS=(id sigma sigma_err p p_err diss_drag z samples xi C_min bc)
 # same_nums DIR_A DIR_B [POINT]: the NUMS of both results tables agree (and exist); with
 # POINT, its streamed series too
 same_nums() {
     local a b
-    a=$(cols "$1/results.tsv" $NUMS)
-    b=$(cols "$2/results.tsv" $NUMS)
+    a=$(cols "$1/results.tsv" "${NUMS[@]}")
+    b=$(cols "$2/results.tsv" "${NUMS[@]}")
     [ -n "$a" ] && [ "$a" = "$b" ] || return 1
     [ -z "${3:-}" ] || cmp -s "$1/points/$3/series.tsv" "$2/points/$3/series.tsv"
 }

@@ -74,8 +74,8 @@ install_pkg() { # $1 = command, $2 = Debian package
     say "installing $2 (apt-get, non-interactive) ..."
     local sudo=""
     [ "$(id -u)" = 0 ] || sudo="sudo -n"
-    $sudo env DEBIAN_FRONTEND=noninteractive apt-get update -qq >/dev/null &&
-        $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$2" >/dev/null ||
+    { $sudo env DEBIAN_FRONTEND=noninteractive apt-get update -qq >/dev/null &&
+        $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$2" >/dev/null; } ||
         die "could not install $2; install it and rerun"
     command -v "$1" >/dev/null 2>&1 || die "$2 installed but no $1 on PATH"
 }
@@ -85,12 +85,8 @@ if [ "$np" != 1 ]; then
     install_pkg mpirun openmpi-bin
     mpi=(mpirun --allow-run-as-root -np "$np")
 fi
-if [ -z "$bin" ]; then
-    for b in "$root/build/bin/rheod-validate"; do
-        [ -x "$b" ] && bin=$b && break
-    done
-fi
-[ -n "$bin" ] && [ -x "$bin" ] || die "no rheod-validate: build it (cmake --build build) or give bin=PATH"
+[ -n "$bin" ] || bin=$root/build/bin/rheod-validate
+[ -x "$bin" ] || die "no rheod-validate: build it (cmake --build build) or give bin=PATH"
 if [ -z "$work" ]; then
     work=$(mktemp -d /tmp/rheod-lammps.XXXXXX)
     [ "$keep" = 1 ] || trap 'rm -rf "$work"' EXIT
@@ -117,7 +113,8 @@ defarm=$("$bin" run data="$work/init.data" steps=0 "${model[@]}" | sed -n '1s/.*
 kn=$(param kn) gn=$(param gn) kt=$(param kt) gt=$(param gt) mu=$(param mu) zeta=$(param zeta)
 dt=$(param dt) skin=$(param skin) density=$(param density)
 for c in "mass disc" "dashpot plain" "coulomb total" "inertia 0.5"; do
-    set -- $c
+    read -r -a kvpair <<<"$c"
+    set -- "${kvpair[@]}"
     [ "$(param "$1")" = "$2" ] || die "$1=$(param "$1"): LAMMPS's pair granular + nve/sphere disc need $1=$2"
 done
 # pair granular's tangential damping is xgammat times the normal one (gamma_n, velocity model)

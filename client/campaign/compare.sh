@@ -39,7 +39,7 @@ while [ $# -gt 0 ]; do
     case $1 in
     -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     --figdir | --name | --phis | --n)
-        [ $# -ge 2 ] && [[ $2 != --* ]] || die "$1 needs a value"
+        [[ $# -ge 2 && $2 != --* ]] || die "$1 needs a value"
         case $1 in
         --figdir) FIGDIR=$2 ;;
         --name) NAME=$2 ;;
@@ -55,7 +55,7 @@ while [ $# -gt 0 ]; do
         ;;
     esac
 done
-[ -n "$A" ] && [ -n "$B" ] || die "$USAGE (--help for more)"
+[[ -n $A && -n $B ]] || die "$USAGE (--help for more)"
 [[ $NAME =~ ^[A-Za-z0-9._-]+$ ]] || die "--name: letters, digits, '.', '_' and '-' only, not '$NAME'"
 [ -z "$FIGDIR" ] && die "--figdir: empty"
 NUM='[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?'

@@ -52,7 +52,7 @@ refuse() { # nothing submitted
 }
 
 JOBFILE=${1:-}
-[ -n "$JOBFILE" ] && [ -f "$JOBFILE" ] || refuse "usage: engine-slurm.sh JOBFILE [--jobs J] [--joblog FILE]"
+[[ -n $JOBFILE && -f $JOBFILE ]] || refuse "usage: engine-slurm.sh JOBFILE [--jobs J] [--joblog FILE]"
 shift
 JOBS=
 JOBLOG=
@@ -70,7 +70,7 @@ for c in sbatch squeue scancel scontrol; do
 done
 DIR=$(cd "$(dirname "$JOBFILE")" && pwd)
 SD=$DIR/slurm
-mkdir -p "$SD" 2> /dev/null && [ -w "$SD" ] || refuse "cannot write $SD (the campaign directory must be writable)"
+{ mkdir -p "$SD" 2> /dev/null && [ -w "$SD" ]; } || refuse "cannot write $SD (the campaign directory must be writable)"
 read -ra SITE <<< "${RHEOD_SBATCH_ARGS:-}"
 
 # ---- an earlier array of this directory that is still about would run the same points
@@ -150,7 +150,7 @@ fi
 # ---- the task script and the frozen copy of the lines
 TAG=$(date +%Y%m%dT%H%M%S)-$$
 COPY=$SD/jobs-$TAG.txt
-printf '%s\n' "${LINES[@]}" > "$COPY.tmp" && mv -f "$COPY.tmp" "$COPY" || refuse "cannot write $COPY"
+{ printf '%s\n' "${LINES[@]}" > "$COPY.tmp" && mv -f "$COPY.tmp" "$COPY"; } || refuse "cannot write $COPY"
 cat > "$SD/task.sh.tmp" << 'EOF'
 #!/bin/bash
 # One task of a rheod campaign array (written by engine-slurm.sh): runs line

@@ -196,7 +196,7 @@ EOF
 if [ -z "$HIST_RATE" ]; then
     # the lowest rate with a distribution at two or more phi (else the lowest with one)
     HIST_RATE=$(for pd in "$DIR"/points/*/; do
-        [ -f "$pd/hist-log.tsv" ] && [ -f "$pd/done" ] || continue
+        [[ -f $pd/hist-log.tsv && -f $pd/done ]] || continue
         awk -F'\t' -v id="$(basename "$pd")" 'NR == 1 { for (i = 1; i <= NF; i++) h[$i] = i; next }
             $h["id"] == id { print $h["rate"] }' "$RES"
     done | sort -g | uniq -c | awk '{ if ($1 >= 2 && best == "") best = $2; if (any == "") any = $2 }
@@ -244,7 +244,7 @@ if [ ${#HFILES[@]} -gt 0 ]; then
         echo "set origin 0,0; set size 0.6,0.94"
         echo "$LOGX"
         echo "set key top left title '{/Symbol f}' font ',10'"
-        echo "set xlabel 'shear stress {/Symbol s} (log bins; samples {/Symbol \\243} 0 left out)'"
+        printf '%s\n' "set xlabel 'shear stress {/Symbol s} (log bins; samples {/Symbol \\243} 0 left out)'"
         echo "set ylabel 'P(ln {/Symbol s})'"
         echo "set yrange [0:*]"
         echo "plot $hplot"
@@ -265,7 +265,7 @@ fi
 # ---- Fig. 4: C_v(x) at one phi for several rates
 if [ -z "$CORR_PHI" ]; then
     CORR_PHI=$(for pd in "$DIR"/points/*/; do
-        [ -f "$pd/corr.tsv" ] && [ -f "$pd/done" ] || continue
+        [[ -f $pd/corr.tsv && -f $pd/done ]] || continue
         grep -v '^#' "$pd/point.txt" | head -n 1 | tr ' ' '\n' | sed -n 's/^phi=//p'
     done | sort -g | uniq -c | sort -k1,1nr -k2,2g | awk 'NR == 1 { print $2 }')
 fi

@@ -57,8 +57,8 @@ find_bins() {
         [ -n "$RHEOD" ] || { [ -x "$cand/rheod" ] && RHEOD=$cand/rheod; }
         [ -n "$RHEOCTL" ] || { [ -x "$cand/rheoctl" ] && RHEOCTL=$cand/rheoctl; }
     fi
-    [ -n "$RHEOD" ] && [ -x "$RHEOD" ] || die "no rheod (give --bin BUILD/bin or set RHEOD)"
-    [ -n "$RHEOCTL" ] && [ -x "$RHEOCTL" ] || die "no rheoctl (give --bin BUILD/bin or set RHEOCTL)"
+    [[ -n $RHEOD && -x $RHEOD ]] || die "no rheod (give --bin BUILD/bin or set RHEOD)"
+    [[ -n $RHEOCTL && -x $RHEOCTL ]] || die "no rheoctl (give --bin BUILD/bin or set RHEOCTL)"
     RHEOD=$(cd "$(dirname "$RHEOD")" && pwd)/$(basename "$RHEOD")
     RHEOCTL=$(cd "$(dirname "$RHEOCTL")" && pwd)/$(basename "$RHEOCTL")
     export RHEOD RHEOCTL

@@ -138,7 +138,7 @@ done < "$POINTS_TMP"
 stop_probe
 
 # ---- the point directories
-mkdir -p "$OUT/points" 2> /dev/null && [ -w "$OUT" ] && [ -w "$OUT/points" ] || die "cannot write the campaign directory $OUT"
+{ mkdir -p "$OUT/points" 2> /dev/null && [ -w "$OUT" ] && [ -w "$OUT/points" ]; } || die "cannot write the campaign directory $OUT"
 OUT=$(cd "$OUT" && pwd)
 exec 9> "$OUT/.lock"
 if command -v flock > /dev/null 2>&1; then

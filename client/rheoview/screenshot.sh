@@ -39,7 +39,7 @@ for _ in $(seq 100); do
     sleep 0.05
 done
 coproc B { exec node "$root/tests/rheoview_cdp.js" "$(command -v chromium)" "$url" "$tmp/profile" 2>"$tmp/cdp.err"; }
-pids+=($B_PID)
+pids+=("$B_PID")
 read -r -t 60 -u "${B[0]}" line
 [ "$line" = ready ]
 ask() { printf '%s\n' "$1" >&"${B[1]}"; read -r -t 30 -u "${B[0]}" line; }
