@@ -65,38 +65,23 @@ PREPARE=1
 PARAMS=()
 OUT=
 
-while [ $# -gt 0 ]; do
-    common_option "$@"
-    if [ "$SHIFT" -gt 0 ]; then
-        shift "$SHIFT"
-        continue
-    fi
-    case $1 in
-    --no-prepare)
-        PREPARE=0
-        shift
-        continue
-        ;;
-    -h | --help) usage ;;
-    esac
-    [ $# -ge 2 ] || die "$1 needs a value (--help for usage)"
-    case $1 in
-    --phi) PHI=$2 ;;
-    --n) N=$2 ;;
-    --freq) FREQ=$2 ;;
-    --from) FROM=$2 ;;
-    --to) TO=$2 ;;
-    --per-decade) PER_DECADE=$2 ;;
-    --cycles) CYCLES=$2 ;;
-    --skip) SKIP=$2 ;;
-    --tolerance) TOL=$2 ;;
-    --plateau-points) PLATEAU=$2 ;;
-    --param) PARAMS+=("$2") ;;
-    --out) OUT=$2 ;;
-    *) die "unknown option $1 (--help for usage)" ;;
-    esac
-    shift 2
-done
+# the options (parse_options in common.sh); defaults above, checks below
+OPTIONS=(
+    "--phi            PHI"
+    "--n              N"
+    "--freq           FREQ"
+    "--from           FROM"
+    "--to             TO"
+    "--per-decade     PER_DECADE"
+    "--cycles         CYCLES"
+    "--skip           SKIP"
+    "--tolerance      TOL"
+    "--plateau-points PLATEAU"
+    "--param          PARAMS+"
+    "--out            OUT"
+    "--no-prepare     PREPARE=0"
+)
+parse_options "$@"
 need_number --phi "$PHI"
 need_number --n "$N" int
 need_number --freq "$FREQ"
@@ -111,7 +96,7 @@ need_number --plateau-points "$PLATEAU" int
 awk -v t="$TOL" 'BEGIN { exit !(t < 100) }' || die "--tolerance is in percent, below 100"
 OUT=${OUT:-amplitude-sweep-phi$PHI}
 AMPS=$(log_points "$FROM" "$TO" "$PER_DECADE" | sort -g)
-[ "$(printf '%s\n' $AMPS | wc -l)" -gt "$PLATEAU" ] ||
+[ "$(words "$AMPS" | wc -l)" -gt "$PLATEAU" ] ||
     die "the sweep has no more amplitudes than --plateau-points ($PLATEAU)"
 
 connect
@@ -121,7 +106,7 @@ mkdir -p "$OUT"
 TSV=$OUT/amplitude-sweep.tsv
 LOG=$OUT/amplitude-sweep.log
 TXT=$OUT/amplitude-sweep.txt
-say "phi=$PHI n=$N omega=$FREQ, gamma0 from $FROM to $TO ($(printf '%s\n' $AMPS | wc -l) points) -> $OUT"
+say "phi=$PHI n=$N omega=$FREQ, gamma0 from $FROM to $TO ($(words "$AMPS" | wc -l) points) -> $OUT"
 
 printf '%b\n' "$MODULI_HEADER" > "$TSV.tmp"
 : > "$LOG"
@@ -175,7 +160,8 @@ mv "$TSV.tmp" "$TSV"
     cross=$(crossings "$TSV" 1 3 4 5 6 | head -n 1)
     first_above=$(awk -F'\t' 'NR == 2 { print ($3 > $5) ? 1 : 0 }' "$TSV")
     if [ -n "$cross" ] && [ "$first_above" = 1 ]; then
-        set -- $cross
+        read -r -a cross_f <<<"$cross"
+        set -- "${cross_f[@]}"
         printf 'gamma_f=%s\ngamma_f_err=%s\ng_f=%s\n' "$1" "$2" "$3"
         awk -F'\t' -v gf="$1" 'NR > 1 && $1 + 0 <= gf + 0 { x1 = $1; y1 = $12 }
             NR > 1 && $1 + 0 > gf + 0 && !x2 { x2 = $1; y2 = $12 }

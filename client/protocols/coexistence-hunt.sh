@@ -71,44 +71,26 @@ PREPARE=1
 PARAMS=()
 OUT=
 
-while [ $# -gt 0 ]; do
-    common_option "$@"
-    if [ "$SHIFT" -gt 0 ]; then
-        shift "$SHIFT"
-        continue
-    fi
-    case $1 in
-    --no-prepare | --lin)
-        [ "$1" = --lin ] && MODE=lin || PREPARE=0
-        shift
-        continue
-        ;;
-    --no-switches)
-        SWITCHES=0
-        shift
-        continue
-        ;;
-    -h | --help) usage ;;
-    esac
-    [ $# -ge 2 ] || die "$1 needs a value (--help for usage)"
-    case $1 in
-    --phi) PHI=$2 ;;
-    --n) N=$2 ;;
-    --rates) RATES=$2 ;;
-    --skip-strain) SKIP=$2 ;;
-    --window-strain) WINDOW=$2 ;;
-    --dstrain) DSTRAIN=$2 ;;
-    --bins) BINS=$2 ;;
-    --refine) REFINE=$2 ;;
-    --rounds) ROUNDS=$2 ;;
-    --hist) HIST=$2 ;;
-    --switch-strain) SWITCH_STRAIN=$2 ;;
-    --param) PARAMS+=("$2") ;;
-    --out) OUT=$2 ;;
-    *) die "unknown option $1 (--help for usage)" ;;
-    esac
-    shift 2
-done
+# the options (parse_options in common.sh); defaults above, checks below
+OPTIONS=(
+    "--phi           PHI"
+    "--n             N"
+    "--rates         RATES"
+    "--skip-strain   SKIP"
+    "--window-strain WINDOW"
+    "--dstrain       DSTRAIN"
+    "--bins          BINS"
+    "--refine        REFINE"
+    "--rounds        ROUNDS"
+    "--hist          HIST"
+    "--switch-strain SWITCH_STRAIN"
+    "--param         PARAMS+"
+    "--out           OUT"
+    "--no-prepare    PREPARE=0"
+    "--lin           MODE=lin"
+    "--no-switches   SWITCHES=0"
+)
+parse_options "$@"
 case $HIST in auto | daemon | awk) ;; *) die "--hist is auto, daemon or awk, not $HIST" ;; esac
 OUT=${OUT:-coexistence-phi$PHI}
 DSTRAIN=${DSTRAIN:-$(awk -v w="$WINDOW" 'BEGIN { printf "%.6g", w / 2000 }')}
@@ -122,7 +104,7 @@ if [ "$HIST" != awk ]; then
     elif [ "$HIST" = daemon ]; then
         die "rheod has no get-hist (use --hist awk)"
     else
-        HIST=awk
+        HIST="awk"
         say "rheod has no get-hist: histograms and BC computed here"
     fi
 fi
@@ -193,7 +175,9 @@ ANALYSE='
 # daemon_hist GDOT: get-hist's table as hist-GDOT.tsv (same columns), its BC on stdout.
 daemon_hist() {
     local reply
-    reply=$(ctl get-hist bins="$BINS" $([ "$MODE" = log ] && echo log))
+    local log=()
+    [ "$MODE" != log ] || log=(log)
+    reply=$(ctl get-hist bins="$BINS" "${log[@]}")
     printf '%s\n' "$reply" | awk -v out="$OUT/hist-$1.tsv" -v mode="$MODE" '
         NR == 1 {
             for (i = 2; i <= NF; i++) {
@@ -217,7 +201,7 @@ daemon_hist() {
 
 printf 'gdot\tn\tdropped\tmean\tsd\tskew\tkurt\tbc\tbc_daemon\n' > "$OUT/scan.tsv"
 SWITCH_KEYS="low high switches rate_strain rate_time n_solid dwell_strain_solid dwell_strain_solid_err dwell_time_solid dwell_time_solid_err frac_solid n_fluid dwell_strain_fluid dwell_strain_fluid_err dwell_time_fluid dwell_time_fluid_err frac_fluid"
-[ "$SWITCHES" = 0 ] || printf 'gdot\t%s\n' "$(echo $SWITCH_KEYS | tr ' ' '\t')" > "$OUT/switches.tsv"
+[ "$SWITCHES" = 0 ] || printf 'gdot\t%s\n' "$(words "$SWITCH_KEYS" | paste -s -)" > "$OUT/switches.tsv"
 
 # switching GDOT: thresholds from the window just measured, a second window with the
 # detector armed, a row of switches.tsv (nan when the window is not bimodal).

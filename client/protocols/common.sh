@@ -12,7 +12,9 @@
 #   plot FILE.gp      runs gnuplot on FILE.gp if gnuplot is there, else says how to
 #   die MSG / say MSG messages on stderr; usage: the script's header, exit 0
 #
-# The scripts parse their own options; common_option handles the ones they share:
+# Options: a script declares its own in the array OPTIONS (below: parse_options), sets their
+# defaults as plain variables, and calls `parse_options "$@"`; common_option handles the
+# ones every script shares:
 #   --socket PATH | --tcp HOST:PORT    where rheod is (default: $RHEOD_SOCKET)
 #   --token-file FILE                  TCP: the daemon's token (default: $RHEOD_TOKEN_FILE,
 #                                      else the socket's PATH.token; rheoctl sends it)
@@ -69,6 +71,61 @@ common_option() {
         SHIFT=2
         ;;
     esac
+}
+
+# parse_options "$@": the command line, from the table OPTIONS that the script declares,
+# one entry a word pair "FLAG TARGET":
+#   --phi PHI             takes a value: PHI=VALUE
+#   --param PARAMS+       takes a value, appended to the array PARAMS
+#   --tau MOTOR+tau=      takes a value, appended to MOTOR as tau=VALUE
+#   --dstrain SAMPLING:dstrain=
+#                         takes a value: SAMPLING=dstrain=VALUE
+#   --no-prepare PREPARE=0
+#                         takes none: PREPARE=0
+# SAMPLE_OPTIONS are the sample's (--phi --n --param --no-prepare --out), for a script to
+# put in its table.  -h/--help prints the script's header (usage) and exits 0; the shared
+# options go to common_option; anything else, or a FLAG without its value, dies with a
+# message that names it.  Values are checked after parsing, with need_number (or need_real
+# and its kin), where the script says what each must be.
+SAMPLE_OPTIONS=("--phi PHI" "--n N" "--param PARAMS+" "--no-prepare PREPARE=0" "--out OUT")
+
+parse_options() {
+    local entry flag target var
+    while [ $# -gt 0 ]; do
+        common_option "$@"
+        if [ "$SHIFT" -gt 0 ]; then
+            shift "$SHIFT"
+            continue
+        fi
+        case $1 in -h | --help) usage ;; esac
+        target=
+        for entry in "${OPTIONS[@]}"; do
+            read -r flag target <<<"$entry"
+            [ "$flag" = "$1" ] && break
+            target=
+        done
+        [ -n "$target" ] || die "unknown option $1 (--help for usage)"
+        case $target in
+        *=* | *+* | *:*) var=${target%%[=+:]*} ;;
+        *) var=$target ;;
+        esac
+        if [ "${target:${#var}:1}" = = ]; then # a switch: no value
+            printf -v "$var" '%s' "${target#*=}"
+            shift
+            continue
+        fi
+        [ $# -ge 2 ] || die "$1 needs a value (--help for usage)"
+        case ${target:${#var}:1} in
+        +)
+            local -n po_list=$var
+            po_list+=("${target#*+}$2")
+            unset -n po_list
+            ;;
+        :) printf -v "$var" '%s' "${target#*:}$2" ;;
+        *) printf -v "$var" '%s' "$2" ;;
+        esac
+        shift 2
+    done
 }
 
 find_rheoctl() {
@@ -168,9 +225,17 @@ kv() {
     }'
 }
 
+# words LIST: the blank-separated words of LIST, one per line (no globbing: a word such as
+# `*` stays itself).
+words() {
+    local w
+    read -r -d '' -a w <<<"$1" || true # read ends at the end of input: status 1
+    [ ${#w[@]} -eq 0 ] || printf '%s\n' "${w[@]}"
+}
+
 # The words of a list of numbers, one per line, highest first / lowest first.
-rates_down() { printf '%s\n' $1 | sort -g -r; }
-rates_up() { printf '%s\n' $1 | sort -g; }
+rates_down() { words "$1" | sort -g -r; }
+rates_up() { words "$1" | sort -g; }
 
 # ---- oscillatory tests (amplitude-sweep.sh, frequency-sweep.sh, thixotropy-3itt.sh) ----
 #   need_number NAME VALUE [pos|nonneg|int|count]   dies unless VALUE is such a number
@@ -186,17 +251,23 @@ rates_up() { printf '%s\n' $1 | sort -g; }
 #   crossings FILE XCOL Y1 E1 Y2 E2  where Y1 - Y2 changes sign along FILE's rows: the
 #                                    log-interpolated x, its error and the y there
 
+# is_number V: whether V is a decimal number as the daemon reads one (sign, digits, a point,
+# an exponent; no inf, nan, hex or blanks).  need_number and need_real (below) both check
+# with it; their messages differ because the tests and docs quote each family's own.
+is_number() {
+    [[ $1 =~ ^[-+]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$ ]]
+}
+
 # need_number NAME VALUE [pos|nonneg|int|count]: a finite number (pos: > 0; nonneg: >= 0;
 # int: a whole number >= 1; count: >= 0), else a message naming the option and exit 1.
 need_number() {
     local name=$1 v=$2 kind=${3:-pos}
-    printf '%s\n' "$v" | awk -v k="$kind" '
-        !/^[-+]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$/ { exit 1 }
+    { is_number "$v" && printf '%s\n' "$v" | awk -v k="$kind" '
         { x = $1 + 0
           if (k == "pos" && !(x > 0)) exit 1
           if (k == "nonneg" && !(x >= 0)) exit 1
           if (k == "int" && !(x >= 1 && x == int(x))) exit 1
-          if (k == "count" && !(x >= 0 && x == int(x))) exit 1 }' ||
+          if (k == "count" && !(x >= 0 && x == int(x))) exit 1 }'; } ||
         case $kind in
         pos) die "$name must be a positive number (got '$v')" ;;
         nonneg) die "$name must be a number >= 0 (got '$v')" ;;
@@ -329,8 +400,8 @@ crossings() {
 
 # ---- the rheometer's test library (creep-recovery, step-strain, yield-stress, start-up) ----
 #
-#   sample_option "$@"       like common_option, for --phi --n --param --no-prepare --out
-#                            (sets PHI N PARAMS PREPARE OUT; SHIFT as common_option)
+#   SAMPLE_OPTIONS           the table entries of --phi --n --param --no-prepare --out
+#                            (sets PHI N PARAMS PREPARE OUT; see parse_options)
 #   need_real NAME V         dies unless V is a finite number   (need_positive: > 0,
 #                            need_nonneg: >= 0, need_nonzero: != 0, need_count: integer >= 1)
 #   follow_prog STREAM K OUT CMD...
@@ -352,29 +423,8 @@ crossings() {
 #                            half-written one
 # Columns are given by their header names.
 
-sample_option() {
-    SHIFT=0
-    case $1 in
-    --no-prepare)
-        PREPARE=0
-        SHIFT=1
-        return
-        ;;
-    --phi | --n | --param | --out) [ $# -ge 2 ] || die "$1 needs a value (--help for usage)" ;;
-    *) return ;;
-    esac
-    case $1 in
-    --phi) PHI=$2 ;;
-    --n) N=$2 ;;
-    --param) PARAMS+=("$2") ;;
-    --out) OUT=$2 ;;
-    esac
-    SHIFT=2
-}
-
 need_real() {
-    awk -v v="$2" 'BEGIN { exit !(v ~ /^[-+]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$/) }' ||
-        die "$1 must be a number, not '$2'"
+    is_number "$2" || die "$1 must be a number, not '$2'"
 }
 need_positive() {
     need_real "$1" "$2"
@@ -389,7 +439,7 @@ need_nonzero() {
     awk -v v="$2" 'BEGIN { exit !(v + 0 != 0) }' || die "$1 must not be zero"
 }
 need_count() {
-    [[ $2 =~ ^[0-9]+$ ]] && [ "$2" -ge 1 ] || die "$1 must be a whole number >= 1, not '$2'"
+    [[ $2 =~ ^[0-9]+$ && $2 -ge 1 ]] || die "$1 must be a whole number >= 1, not '$2'"
 }
 
 follow_prog() {
@@ -411,7 +461,7 @@ fit_line() {
     local x y
     x=$(col_index "$1" "$2")
     y=$(col_index "$1" "$3")
-    [ -n "$x" ] && [ -n "$y" ] || die "fit_line: no column $2 or $3 in $1"
+    [[ -n $x && -n $y ]] || die "fit_line: no column $2 or $3 in $1"
     awk -F'\t' -v x="$x" -v y="$y" -v lo="$4" -v hi="$5" -v nb="${6:-4}" '
         function fit(i0, i1,    i, n, sx, sy, sxx, sxy, d) {
             n = i1 - i0; sx = sy = sxx = sxy = 0
@@ -440,7 +490,7 @@ block_mean() {
     local x y
     y=$(col_index "$1" "$2")
     x=$(col_index "$1" "$3")
-    [ -n "$x" ] && [ -n "$y" ] || die "block_mean: no column $2 or $3 in $1"
+    [[ -n $x && -n $y ]] || die "block_mean: no column $2 or $3 in $1"
     awk -F'\t' -v x="$x" -v y="$y" -v lo="$4" -v hi="$5" -v nb="${6:-8}" '
         BEGIN { m = 0 }
         NR > 1 && $x + 0 >= lo + 0 && $x + 0 <= hi + 0 && $y != "nan" { Y[m++] = $y + 0 }

@@ -59,28 +59,19 @@ PREPARE=1
 PARAMS=()
 OUT=
 
-while [ $# -gt 0 ]; do
-    common_option "$@"
-    [ "$SHIFT" -gt 0 ] || sample_option "$@"
-    if [ "$SHIFT" -gt 0 ]; then
-        shift "$SHIFT"
-        continue
-    fi
-    case $1 in -h | --help) usage ;; esac
-    [ $# -ge 2 ] || die "$1 needs a value (--help for usage)"
-    case $1 in
-    --stress) SIGMA0=$2 ;;
-    --creep-time) CREEP=$2 ;;
-    --recovery-time) RECOVERY=$2 ;;
-    --fit-from) FIT_FROM=$2 ;;
-    --every) EVERY=$2 ;;
-    --tau) MOTOR+=("tau=$2") ;;
-    --gamma) MOTOR+=("gamma=$2") ;;
-    --max) MOTOR+=("max=$2") ;;
-    *) die "unknown option $1 (--help for usage)" ;;
-    esac
-    shift 2
-done
+# the options (parse_options in common.sh); defaults above, checks below
+OPTIONS=(
+    "${SAMPLE_OPTIONS[@]}"
+    "--stress        SIGMA0"
+    "--creep-time    CREEP"
+    "--recovery-time RECOVERY"
+    "--fit-from      FIT_FROM"
+    "--every         EVERY"
+    "--tau           MOTOR+tau="
+    "--gamma         MOTOR+gamma="
+    "--max           MOTOR+max="
+)
+parse_options "$@"
 need_nonzero --stress "$SIGMA0"
 need_positive --creep-time "$CREEP"
 need_positive --recovery-time "$RECOVERY"

@@ -40,34 +40,19 @@ PREPARE=1
 PARAMS=()
 OUT=
 
-while [ $# -gt 0 ]; do
-    common_option "$@"
-    if [ "$SHIFT" -gt 0 ]; then
-        shift "$SHIFT"
-        continue
-    fi
-    case $1 in
-    --no-prepare)
-        PREPARE=0
-        shift
-        continue
-        ;;
-    -h | --help) usage ;;
-    esac
-    [ $# -ge 2 ] || die "$1 needs a value (--help for usage)"
-    case $1 in
-    --phi) PHI=$2 ;;
-    --n) N=$2 ;;
-    --rates) RATES=$2 ;;
-    --skip-strain) SKIP=$2 ;;
-    --measure-strain) MEASURE=$2 ;;
-    --max-rounds) MAX_ROUNDS=$2 ;;
-    --param) PARAMS+=("$2") ;;
-    --out) OUT=$2 ;;
-    *) die "unknown option $1 (--help for usage)" ;;
-    esac
-    shift 2
-done
+# the options (parse_options in common.sh); defaults above, checks below
+OPTIONS=(
+    "--phi            PHI"
+    "--n              N"
+    "--rates          RATES"
+    "--skip-strain    SKIP"
+    "--measure-strain MEASURE"
+    "--max-rounds     MAX_ROUNDS"
+    "--param          PARAMS+"
+    "--out            OUT"
+    "--no-prepare     PREPARE=0"
+)
+parse_options "$@"
 OUT=${OUT:-flow-curve-phi$PHI}
 mkdir -p "$OUT"
 TSV=$OUT/flow-curve.tsv

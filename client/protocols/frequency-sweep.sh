@@ -60,36 +60,21 @@ PREPARE=1
 PARAMS=()
 OUT=
 
-while [ $# -gt 0 ]; do
-    common_option "$@"
-    if [ "$SHIFT" -gt 0 ]; then
-        shift "$SHIFT"
-        continue
-    fi
-    case $1 in
-    --no-prepare)
-        PREPARE=0
-        shift
-        continue
-        ;;
-    -h | --help) usage ;;
-    esac
-    [ $# -ge 2 ] || die "$1 needs a value (--help for usage)"
-    case $1 in
-    --phi) PHI=$2 ;;
-    --n) N=$2 ;;
-    --amplitude) AMP=$2 ;;
-    --from) FROM=$2 ;;
-    --to) TO=$2 ;;
-    --per-decade) PER_DECADE=$2 ;;
-    --cycles) CYCLES=$2 ;;
-    --skip) SKIP=$2 ;;
-    --param) PARAMS+=("$2") ;;
-    --out) OUT=$2 ;;
-    *) die "unknown option $1 (--help for usage)" ;;
-    esac
-    shift 2
-done
+# the options (parse_options in common.sh); defaults above, checks below
+OPTIONS=(
+    "--phi        PHI"
+    "--n          N"
+    "--amplitude  AMP"
+    "--from       FROM"
+    "--to         TO"
+    "--per-decade PER_DECADE"
+    "--cycles     CYCLES"
+    "--skip       SKIP"
+    "--param      PARAMS+"
+    "--out        OUT"
+    "--no-prepare PREPARE=0"
+)
+parse_options "$@"
 need_number --phi "$PHI"
 need_number --n "$N" int
 need_number --amplitude "$AMP"
@@ -109,7 +94,7 @@ mkdir -p "$OUT"
 TSV=$OUT/frequency-sweep.tsv
 LOG=$OUT/frequency-sweep.log
 TXT=$OUT/frequency-sweep.txt
-say "phi=$PHI n=$N gamma0=$AMP, omega from $FROM to $TO ($(printf '%s\n' $FREQS | wc -l) points) -> $OUT"
+say "phi=$PHI n=$N gamma0=$AMP, omega from $FROM to $TO ($(words "$FREQS" | wc -l) points) -> $OUT"
 
 printf '%b\n' "$MODULI_HEADER" > "$TSV.tmp"
 : > "$LOG"
@@ -128,7 +113,8 @@ SORTED=$OUT/.frequency-sweep.up.tsv
     ncross=$(crossings "$SORTED" 2 3 4 5 6 | wc -l)
     echo "crossovers=$ncross"
     if [ "$ncross" -gt 0 ]; then
-        set -- $(crossings "$SORTED" 2 3 4 5 6 | head -n 1)
+        read -r -a cross_f < <(crossings "$SORTED" 2 3 4 5 6 | head -n 1)
+        set -- "${cross_f[@]}"
         printf 'omega_c=%s\nomega_c_err=%s\ng_c=%s\n' "$1" "$2" "$3"
         awk -v w="$1" 'BEGIN { printf "tau_c=%.6g\n", 1 / w }'
     else

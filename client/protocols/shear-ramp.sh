@@ -44,37 +44,23 @@ PREPARE=1
 PARAMS=()
 OUT=
 
-while [ $# -gt 0 ]; do
-    common_option "$@"
-    if [ "$SHIFT" -gt 0 ]; then
-        shift "$SHIFT"
-        continue
-    fi
-    case $1 in
-    --no-prepare | --lin)
-        [ "$1" = --lin ] && MODE=lin || PREPARE=0
-        shift
-        continue
-        ;;
-    -h | --help) usage ;;
-    esac
-    [ $# -ge 2 ] || die "$1 needs a value (--help for usage)"
-    case $1 in
-    --phi) PHI=$2 ;;
-    --n) N=$2 ;;
-    --from) FROM=$2 ;;
-    --to) TO=$2 ;;
-    --ramp-strain) RAMP_STRAIN=$2 ;;
-    --preshear) PRESHEAR=$2 ;;
-    --dstrain) SAMPLING="dstrain=$2" ;;
-    --every) SAMPLING="every=$2" ;;
-    --bins) BINS=$2 ;;
-    --param) PARAMS+=("$2") ;;
-    --out) OUT=$2 ;;
-    *) die "unknown option $1 (--help for usage)" ;;
-    esac
-    shift 2
-done
+# the options (parse_options in common.sh); defaults above, checks below
+OPTIONS=(
+    "--phi         PHI"
+    "--n           N"
+    "--from        FROM"
+    "--to          TO"
+    "--ramp-strain RAMP_STRAIN"
+    "--preshear    PRESHEAR"
+    "--dstrain     SAMPLING:dstrain="
+    "--every       SAMPLING:every="
+    "--bins        BINS"
+    "--param       PARAMS+"
+    "--out         OUT"
+    "--no-prepare  PREPARE=0"
+    "--lin         MODE=lin"
+)
+parse_options "$@"
 OUT=${OUT:-shear-ramp-phi$PHI}
 [ -n "$BINS" ] || { [ "$MODE" = log ] && BINS=5 || BINS=20; }
 SAMPLING=${SAMPLING:-dstrain=$(awk -v s="$RAMP_STRAIN" 'BEGIN { printf "%.6g", s / 1000 }')}

@@ -47,26 +47,17 @@ PREPARE=1
 PARAMS=()
 OUT=
 
-while [ $# -gt 0 ]; do
-    common_option "$@"
-    [ "$SHIFT" -gt 0 ] || sample_option "$@"
-    if [ "$SHIFT" -gt 0 ]; then
-        shift "$SHIFT"
-        continue
-    fi
-    case $1 in -h | --help) usage ;; esac
-    [ $# -ge 2 ] || die "$1 needs a value (--help for usage)"
-    case $1 in
-    --rate) RATE=$2 ;;
-    --strain) STRAIN=$2 ;;
-    --rest-time) REST=$2 ;;
-    --steady-from) STEADY_FROM=$2 ;;
-    --smooth) SMOOTH=$2 ;;
-    --every) EVERY=$2 ;;
-    *) die "unknown option $1 (--help for usage)" ;;
-    esac
-    shift 2
-done
+# the options (parse_options in common.sh); defaults above, checks below
+OPTIONS=(
+    "${SAMPLE_OPTIONS[@]}"
+    "--rate        RATE"
+    "--strain      STRAIN"
+    "--rest-time   REST"
+    "--steady-from STEADY_FROM"
+    "--smooth      SMOOTH"
+    "--every       EVERY"
+)
+parse_options "$@"
 need_nonzero --rate "$RATE"
 awk -v r="$RATE" 'BEGIN { exit !(r <= 10 && r >= -10) }' || die "--rate must lie in [-10, 10]"
 need_positive --strain "$STRAIN"

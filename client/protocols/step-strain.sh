@@ -50,25 +50,16 @@ PREPARE=1
 PARAMS=()
 OUT=
 
-while [ $# -gt 0 ]; do
-    common_option "$@"
-    [ "$SHIFT" -gt 0 ] || sample_option "$@"
-    if [ "$SHIFT" -gt 0 ]; then
-        shift "$SHIFT"
-        continue
-    fi
-    case $1 in -h | --help) usage ;; esac
-    [ $# -ge 2 ] || die "$1 needs a value (--help for usage)"
-    case $1 in
-    --strain) GAMMA0=$2 ;;
-    --step-time) STEP_TIME=$2 ;;
-    --relax-time) RELAX=$2 ;;
-    --per-decade) PER_DECADE=$2 ;;
-    --every) EVERY=$2 ;;
-    *) die "unknown option $1 (--help for usage)" ;;
-    esac
-    shift 2
-done
+# the options (parse_options in common.sh); defaults above, checks below
+OPTIONS=(
+    "${SAMPLE_OPTIONS[@]}"
+    "--strain     GAMMA0"
+    "--step-time  STEP_TIME"
+    "--relax-time RELAX"
+    "--per-decade PER_DECADE"
+    "--every      EVERY"
+)
+parse_options "$@"
 need_nonzero --strain "$GAMMA0"
 need_positive --step-time "$STEP_TIME"
 need_positive --relax-time "$RELAX"

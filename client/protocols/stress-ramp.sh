@@ -61,45 +61,30 @@ PREPARE=1
 PARAMS=()
 OUT=
 
-while [ $# -gt 0 ]; do
-    common_option "$@"
-    if [ "$SHIFT" -gt 0 ]; then
-        shift "$SHIFT"
-        continue
-    fi
-    case $1 in
-    --no-prepare)
-        PREPARE=0
-        shift
-        continue
-        ;;
-    -h | --help) usage ;;
-    esac
-    [ $# -ge 2 ] || die "$1 needs a value (--help for usage)"
-    case $1 in
-    --phi) PHI=$2 ;;
-    --n) N=$2 ;;
-    --from) FROM=$2 ;;
-    --to) TO=$2 ;;
-    --time) TIME=$2 ;;
-    --mode) MODE=$2 ;;
-    --stresses) STRESSES=$2 ;;
-    --skip-strain) SKIP=$2 ;;
-    --skip-time) SKIP_TIME=$2 ;;
-    --measure-time) MEASURE=$2 ;;
-    --bins) BINS=$2 ;;
-    --pre-rate) PRE_RATE=$2 ;;
-    --tau) MOTOR+=("tau=$2") ;;
-    --gamma) MOTOR+=("gamma=$2") ;;
-    --max) MOTOR+=("max=$2") ;;
-    --rate-curve) RATE_CURVE=$2 ;;
-    --rates) RATES=$2 ;;
-    --param) PARAMS+=("$2") ;;
-    --out) OUT=$2 ;;
-    *) die "unknown option $1 (--help for usage)" ;;
-    esac
-    shift 2
-done
+# the options (parse_options in common.sh); defaults above, checks below
+OPTIONS=(
+    "--phi          PHI"
+    "--n            N"
+    "--from         FROM"
+    "--to           TO"
+    "--time         TIME"
+    "--mode         MODE"
+    "--stresses     STRESSES"
+    "--skip-strain  SKIP"
+    "--skip-time    SKIP_TIME"
+    "--measure-time MEASURE"
+    "--bins         BINS"
+    "--pre-rate     PRE_RATE"
+    "--tau          MOTOR+tau="
+    "--gamma        MOTOR+gamma="
+    "--max          MOTOR+max="
+    "--rate-curve   RATE_CURVE"
+    "--rates        RATES"
+    "--param        PARAMS+"
+    "--out          OUT"
+    "--no-prepare   PREPARE=0"
+)
+parse_options "$@"
 case $MODE in ramp | steps) ;; *) die "--mode is ramp or steps, not $MODE" ;; esac
 OUT=${OUT:-stress-ramp-phi$PHI}
 mkdir -p "$OUT"
@@ -151,7 +136,7 @@ bin_records() {
                 print st[b] / n[b], ss[b] / n[b], m, sqrt(v > 0 ? v : 0) / sqrt(n[b]), n[b], edge[b] / n[b]
             }
         }' "$1" > "$2.rows"
-    { printf "$HEADER"; cat "$2.rows"; } > "$2"
+    { printf '%b' "$HEADER"; cat "$2.rows"; } > "$2"
     rm -f "$2.rows"
 }
 
@@ -172,7 +157,7 @@ ramp_leg() {
 step_leg() {
     local name=$1 s reply
     shift
-    printf "$HEADER" > "$OUT/curve-$name.tsv"
+    printf '%b' "$HEADER" > "$OUT/curve-$name.tsv"
     for s in "$@"; do
         ctl set-stress "$s" time="$SKIP_TIME" ${MOTOR[@]+"${MOTOR[@]}"} > /dev/null
         ctl wait > /dev/null

@@ -74,42 +74,27 @@ PREPARE=1
 PARAMS=()
 OUT=
 
-while [ $# -gt 0 ]; do
-    common_option "$@"
-    if [ "$SHIFT" -gt 0 ]; then
-        shift "$SHIFT"
-        continue
-    fi
-    case $1 in
-    --no-prepare)
-        PREPARE=0
-        shift
-        continue
-        ;;
-    -h | --help) usage ;;
-    esac
-    [ $# -ge 2 ] || die "$1 needs a value (--help for usage)"
-    case $1 in
-    --phi) PHI=$2 ;;
-    --n) N=$2 ;;
-    --mode) MODE=$2 ;;
-    --low-rate) LOW=$2 ;;
-    --high-rate) HIGH=$2 ;;
-    --t1) T1=$2 ;;
-    --t2) T2=$2 ;;
-    --t3) T3=$2 ;;
-    --points) POINTS=$2 ;;
-    --amplitude) AMP=$2 ;;
-    --freq) FREQ=$2 ;;
-    --point-cycles) PCYC=$2 ;;
-    --at) AT=$2 ;;
-    --ref-points) REF_POINTS=$2 ;;
-    --param) PARAMS+=("$2") ;;
-    --out) OUT=$2 ;;
-    *) die "unknown option $1 (--help for usage)" ;;
-    esac
-    shift 2
-done
+# the options (parse_options in common.sh); defaults above, checks below
+OPTIONS=(
+    "--phi          PHI"
+    "--n            N"
+    "--mode         MODE"
+    "--low-rate     LOW"
+    "--high-rate    HIGH"
+    "--t1           T1"
+    "--t2           T2"
+    "--t3           T3"
+    "--points       POINTS"
+    "--amplitude    AMP"
+    "--freq         FREQ"
+    "--point-cycles PCYC"
+    "--at           AT"
+    "--ref-points   REF_POINTS"
+    "--param        PARAMS+"
+    "--out          OUT"
+    "--no-prepare   PREPARE=0"
+)
+parse_options "$@"
 case $MODE in rot | osc) ;; *) die "--mode is rot or osc (got '$MODE')" ;; esac
 need_number --phi "$PHI"
 need_number --n "$N" int

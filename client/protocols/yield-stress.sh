@@ -64,39 +64,24 @@ PREPARE=1
 PARAMS=()
 OUT=
 
-while [ $# -gt 0 ]; do
-    common_option "$@"
-    [ "$SHIFT" -gt 0 ] || sample_option "$@"
-    if [ "$SHIFT" -gt 0 ]; then
-        shift "$SHIFT"
-        continue
-    fi
-    case $1 in
-    -h | --help) usage ;;
-    --sweep-only)
-        SWEEP_ONLY=1
-        shift
-        continue
-        ;;
-    esac
-    [ $# -ge 2 ] || die "$1 needs a value (--help for usage)"
-    case $1 in
-    --from) FROM=$2 ;;
-    --to) TO=$2 ;;
-    --time) TIME=$2 ;;
-    --bins) BINS=$2 ;;
-    --rate-threshold) THRESHOLD=$2 ;;
-    --low-fit) LOW=$2 ;;
-    --high-fit) HIGH=$2 ;;
-    --every) EVERY=$2 ;;
-    --tau) MOTOR+=("tau=$2") ;;
-    --gamma) MOTOR+=("gamma=$2") ;;
-    --max) MOTOR+=("max=$2") ;;
-    --flow-point) FLOW_FILE=$2 ;;
-    *) die "unknown option $1 (--help for usage)" ;;
-    esac
-    shift 2
-done
+# the options (parse_options in common.sh); defaults above, checks below
+OPTIONS=(
+    "${SAMPLE_OPTIONS[@]}"
+    "--from           FROM"
+    "--to             TO"
+    "--time           TIME"
+    "--bins           BINS"
+    "--rate-threshold THRESHOLD"
+    "--low-fit        LOW"
+    "--high-fit       HIGH"
+    "--every          EVERY"
+    "--tau            MOTOR+tau="
+    "--gamma          MOTOR+gamma="
+    "--max            MOTOR+max="
+    "--flow-point     FLOW_FILE"
+    "--sweep-only     SWEEP_ONLY=1"
+)
+parse_options "$@"
 need_positive --from "$FROM"
 need_positive --to "$TO"
 awk -v a="$FROM" -v b="$TO" 'BEGIN { exit !(b > a) }' || die "--to must exceed --from"
