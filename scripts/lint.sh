@@ -8,8 +8,8 @@
 #   scripts/lint.sh files    the two lists, for a look
 # Vendored code (any path with a vendor/ folder) is not ours to restyle and is left out.
 #
-# shellcheck runs at severity info (every finding but the "style" ones), as bash, with these
-# checks off, each for a reason that holds for the whole tree:
+# The shell step runs shellcheck at severity info (every finding but the "style" ones), as
+# bash, with these checks off, each for a reason that holds for the whole tree:
 #   SC2016  '$x' in single quotes: the scripts hand awk, gnuplot and sed programs in single
 #           quotes on purpose (their $1, $x are theirs, not the shell's)
 #   SC1091  a sourced file shellcheck is not following: the libraries (common.sh,
@@ -24,16 +24,30 @@
 set -uo pipefail
 cd "$(dirname "$0")/.." || exit 1
 
-SHELLCHECK_OPTS_RHEOD=(-s bash -S info -e SC2016,SC1091,SC2317,SC2034)
+SHELLCHECK_OPTS_RHEOD=(-s bash -S info -e SC2016 -e SC1091 -e SC2317 -e SC2034)
+
+# tracked files, or (a tree that is not a git checkout, e.g. a release tarball) every file
+# outside the build folders
+tracked() {
+    if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
+        git ls-files "$@"
+    else
+        local args=() p
+        for p in "$@"; do args+=(-o -name "$p"); done
+        [ $# -gt 0 ] || args=(-o -name '*')
+        find . -path './build*' -prune -o -path './.git' -prune -o -type f \( "${args[@]:1}" \) \
+            -print | sed 's|^\./||'
+    fi
+}
 
 c_files() {
-    git ls-files '*.c' '*.h' | grep -v '/vendor/'
+    tracked '*.c' '*.h' | grep -v '/vendor/'
 }
 
 shell_files() {
     {
-        git ls-files '*.sh'
-        git ls-files | while IFS= read -r f; do
+        tracked '*.sh'
+        tracked | while IFS= read -r f; do
             [ -f "$f" ] || continue
             head -n 1 "$f" 2>/dev/null | grep -qE '^#!(/usr)?/bin/(env )?(ba)?sh' && printf '%s\n' "$f"
         done
@@ -47,6 +61,7 @@ format)
         exit 77
     fi
     mapfile -t files < <(c_files)
+    [ ${#files[@]} -gt 0 ] || { echo "no C files found"; exit 1; }
     log=$(mktemp)
     trap 'rm -f "$log"' EXIT
     if clang-format --dry-run -Werror --style=file "${files[@]}" 2>"$log"; then
@@ -65,6 +80,7 @@ shell)
         exit 77
     fi
     mapfile -t files < <(shell_files)
+    [ ${#files[@]} -gt 0 ] || { echo "no shell scripts found"; exit 1; }
     if shellcheck "${SHELLCHECK_OPTS_RHEOD[@]}" "${files[@]}"; then
         echo "shellcheck: ${#files[@]} shell scripts clean (${SHELLCHECK_OPTS_RHEOD[*]})"
     else
