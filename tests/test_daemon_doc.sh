@@ -67,7 +67,6 @@ else
     dl_open h
 fi
 lineno=0
-ok_all=1
 while IFS= read -r l; do
     lineno=$((lineno + 1))
     case "$l" in
@@ -81,7 +80,6 @@ while IFS= read -r l; do
         if dl_recv h 30 && dl_prefix "$DL_LINE" "$want"; then
             dl_check "by hand: after '$last_sent': '$want'" true
         else
-            ok_all=0
             dl_check "by hand: after '$last_sent': expected '$want'" false
             echo "#    got: '${DL_LINE:0:200}'"
         fi

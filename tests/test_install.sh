@@ -117,6 +117,8 @@ sed -n 's/^\.SS \([a-z-]*\)$/\1/p' "$MAN7" | sort >"$DL_TMP/names.man"
 missing=$(comm -23 "$DL_TMP/names.help" "$DL_TMP/names.man" | tr '\n' ' ')
 extra=$(comm -13 "$DL_TMP/names.help" "$DL_TMP/names.man" | grep -vE '^(events|data-streams|error-words)$' | tr '\n' ' ')
 dl_check "rheod-protocol(7): every command of help has a section (missing: ${missing:-none})" test -z "$missing"
+dl_check "rheod-protocol(7): no section for a command help does not have (extra: ${extra:-none})" \
+    test -z "$extra"
 n_bad=0
 while read -r name; do
     # the "Usage: NAME ARGS" line under the command's .SS, fonts and escapes taken out
