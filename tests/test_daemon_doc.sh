@@ -32,7 +32,7 @@ while read -r name; do
         $0 == h { f = 1; next }
         f && /^### / { exit }
         f && /^Usage: `/ { sub(/^Usage: `/, ""); sub(/`$/, ""); print; exit }' "$DOC")
-    help_usage=$(grep "^# $name[ ]" "$DL_TMP/help.lines" | sed 's/^# //; s/ -- .*//')
+    help_usage=$(grep "^# ${name}[ ]" "$DL_TMP/help.lines" | sed 's/^# //; s/ -- .*//')
     dl_check "usage of $name: doc '$doc_usage' = help '$help_usage'" \
         test -n "$doc_usage" -a "$doc_usage" = "$help_usage"
 done <"$DL_TMP/names.help"
@@ -67,7 +67,6 @@ else
     dl_open h
 fi
 lineno=0
-ok_all=1
 while IFS= read -r l; do
     lineno=$((lineno + 1))
     case "$l" in
@@ -81,7 +80,6 @@ while IFS= read -r l; do
         if dl_recv h 30 && dl_prefix "$DL_LINE" "$want"; then
             dl_check "by hand: after '$last_sent': '$want'" true
         else
-            ok_all=0
             dl_check "by hand: after '$last_sent': expected '$want'" false
             echo "#    got: '${DL_LINE:0:200}'"
         fi
