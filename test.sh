@@ -134,7 +134,7 @@ else
 fi
 
 # The file readers: seeds are files rheod wrote (n = 12); the checkpoint loader is driven
-# as the daemon drives it (HDF5 reads a file first in a child process, core/isolate.h)
+# as the daemon drives it (HDF5 reads a file first in a child process, core/io/isolate.h)
 for t in lammps:tests/fuzz_corpus_lammps checkpoint:tests/fuzz_corpus_ckpt; do
     name=fuzz_${t%%:*}
     echo "== fuzzing the ${t%%:*} reader (libFuzzer, $file_secs s)"

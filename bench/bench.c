@@ -25,7 +25,7 @@
  *   rheod-bench dt [data=FILE] [gdot=1e-4] dts=0.005,0.01,... [warm_strain=W] [strain=S]
  *                  [threads=1] [param=value ...]
  *       for each dt, from the same configuration: a warm-up over the strain W, then
- *       <sigma_xy> and <p> over the strain S with blocking errors (core/measure.h), the wall
+ *       <sigma_xy> and <p> over the strain S with blocking errors (core/analysis/measure.h), the wall
  *       time per unit strain, and the deviation from the first (smallest) dt with its
  *       combined error.  A dt at which the core reports RH_EUNSTABLE is shown as such with
  *       the core's reason; the sweep goes on with the next dt.  autoskin=1: the skin grows

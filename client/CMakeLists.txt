@@ -1,9 +1,6 @@
-# rheoview (the live view in a browser) has a folder of its own: the glob below is rheoctl's.
+# rheoview (the live view in a browser) has a folder of its own: the sources below are rheoctl's.
 add_subdirectory(rheoview)
-file(GLOB RHEOD_CLIENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
-if(RHEOD_CLIENT_SOURCES)
-  add_executable(rheoctl ${RHEOD_CLIENT_SOURCES})
-  target_link_libraries(rheoctl PRIVATE rheod_protocol)
-  rheod_warnings(rheoctl)
-endif()
+add_executable(rheoctl conn.c follow.c progress.c reply.c rheoctl.c script.c)
+target_link_libraries(rheoctl PRIVATE rheod_protocol)
+rheod_warnings(rheoctl)
 add_subdirectory(analysis)

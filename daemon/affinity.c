@@ -1,5 +1,5 @@
 /* rheod --sim-cpus: the simulation thread (and the team of its time step, which it or the
- * main thread creates: core/team.c) kept on chosen processors, the event loop on the
+ * main thread creates: core/model/team.c) kept on chosen processors, the event loop on the
  * others (main.c).  Why: on a machine where the daemon's simulation shares the processors with
  * its clients and the loop, the scheduler moves it between processors that differ in
  * speed and in what their caches hold (bench/run.sh measures the daemon path this way, the

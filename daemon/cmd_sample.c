@@ -47,7 +47,7 @@ static int set_params(rhd_call *c, int n0, const char *const *keys0, const char 
 {
     rhd_engine *e = c->e;
     rh_params np = *rh_sim_params(e->sim);
-    /* `preset=NAME` stands for its keys (core/params.h), each set with its own rules and in
+    /* `preset=NAME` stands for its keys (core/model/include/params.h), each set with its own rules and in
      * its place: keys after it override the preset's, keys before it are overridden */
     enum { MAXK = PROTO_MAX_WORDS + 16 };
     const char *keys[MAXK], *vals[MAXK];

@@ -1,7 +1,7 @@
 /* Stress-controlled rheometry (set-stress, ramp-stress), oscillatory shear (oscillate,
  * get-moduli) and switching events (set-switch, get-switches), with the engine's hooks:
  * after each step the motor's state changes and the switches become events.  The motor and
- * the oscillation live in core/control.h, the switching detector in core/switch.h. */
+ * the oscillation live in core/model/include/control.h, the switching detector in core/analysis/switch.h. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>

@@ -121,16 +121,16 @@ install(FILES ${man}/man1/rheod.1 ${man}/man1/rheoctl.1 DESTINATION ${CMAKE_INST
 install(FILES ${man}/man7/rheod-protocol.7 DESTINATION ${CMAKE_INSTALL_MANDIR}/man7)
 
 # ---- bash completion: the commands and streams of docs/protocol.md, the keys and presets
-# of core/params.c ----
+# of core/model/params.c ----
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-             ${PROJECT_SOURCE_DIR}/docs/protocol.md ${PROJECT_SOURCE_DIR}/core/params.c)
+             ${PROJECT_SOURCE_DIR}/docs/protocol.md ${PROJECT_SOURCE_DIR}/core/model/params.c)
 file(STRINGS ${PROJECT_SOURCE_DIR}/docs/protocol.md heads REGEX "^### `[a-z-]+`$")
 string(REGEX REPLACE "### `([a-z-]+)`" "\\1" RHEOD_COMMANDS "${heads}")
 string(REPLACE ";" " " RHEOD_COMMANDS "${RHEOD_COMMANDS}")
-file(STRINGS ${PROJECT_SOURCE_DIR}/core/params.c rows REGEX "^ *{\"[a-z_0-9]+\", '[dle]'")
+file(STRINGS ${PROJECT_SOURCE_DIR}/core/model/params.c rows REGEX "^ *{\"[a-z_0-9]+\", '[dle]'")
 string(REGEX REPLACE " *{\"([a-z_0-9]+)\", '[dle]'[^;]*" "\\1" RHEOD_PARAM_KEYS "${rows}")
 string(REPLACE ";" " " RHEOD_PARAM_KEYS "${RHEOD_PARAM_KEYS}")
-file(STRINGS ${PROJECT_SOURCE_DIR}/core/params.c prow REGEX "preset_names\\[\\] = ")
+file(STRINGS ${PROJECT_SOURCE_DIR}/core/model/params.c prow REGEX "preset_names\\[\\] = ")
 string(REGEX REPLACE ".*= {(.*), NULL}.*" "\\1" RHEOD_PRESETS "${prow}")
 string(REGEX REPLACE "[\", ]+" " " RHEOD_PRESETS "${RHEOD_PRESETS}")
 string(STRIP "${RHEOD_PRESETS}" RHEOD_PRESETS)

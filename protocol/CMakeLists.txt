@@ -1,16 +1,15 @@
-# Line framing, parsing and reply formatting: pure functions, no I/O, no libuv.
-file(GLOB RHEOD_PROTOCOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
-list(FILTER RHEOD_PROTOCOL_SOURCES EXCLUDE REGEX "fuzz_.*\\.c$")
+# Line framing, parsing and reply formatting: pure functions, no I/O, no libuv.  The error
+# words are core/error/'s (the wire vocabulary), included as "error.h" like everywhere else.
+set(RHEOD_PROTOCOL_SOURCES format.c line.c parse.c)
 add_library(rheod_protocol STATIC ${RHEOD_PROTOCOL_SOURCES})
 target_include_directories(rheod_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rheod_protocol PUBLIC m)
+target_link_libraries(rheod_protocol PUBLIC rheod_error m)
 rheod_warnings(rheod_protocol)
 if(RHEOD_FUZZ)
-  file(GLOB RHEOD_FUZZERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.c)
-  foreach(src ${RHEOD_FUZZERS})
-    get_filename_component(name ${src} NAME_WE)
-    add_executable(${name} ${src} ${RHEOD_PROTOCOL_SOURCES})
-    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  foreach(name fuzz_parse)
+    add_executable(${name} ${name}.c ${RHEOD_PROTOCOL_SOURCES})
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                               $<TARGET_PROPERTY:rheod_error,INTERFACE_INCLUDE_DIRECTORIES>)
     target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined -g)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_libraries(${name} PRIVATE m)

@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../core/error.h"
+#include "error.h"
 
 #define NUM_MAX 32 /* "%.17g" of a double needs at most 24 bytes plus the terminator */
 

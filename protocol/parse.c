@@ -16,7 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../core/error.h"
+#include "error.h"
 
 /* Longest slice of user text quoted in a reason, so the quote cannot crowd out the rest. */
 #define QUOTE_MAX 40

@@ -4,10 +4,17 @@ file(GLOB RHEOD_C_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
 foreach(src ${RHEOD_C_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE rheod_core rheod_protocol)
+  target_link_libraries(${name} PRIVATE rheod_core rheod_protocol rheod_datadir)
   rheod_warnings(${name})
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 600)
+endforeach()
+# The tests that build or inspect a sample's state directly (state.h, the model's internals:
+# core/CMakeLists.txt) say so here; every other test sees the libraries' public headers only.
+foreach(name test_budget test_checkpoint test_conservation test_contact test_files_hostile
+        test_hard_cases test_lees_edwards test_limits test_neighbor test_oscillate test_preset
+        test_recoil test_stress_control test_threads)
+  target_link_libraries(${name} PRIVATE rheod_model_internal)
 endforeach()
 file(GLOB RHEOD_SH_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.sh)
 foreach(src ${RHEOD_SH_TESTS})

@@ -1,4 +1,4 @@
-/* The energy budget of the sheared sample closes (core/integrate.c, core/contact.c).
+/* The energy budget of the sheared sample closes (core/model/integrate.c, core/model/contact.c).
  *
  * In the frame of the flow, E = ekin + erot + eel obeys
  *     dE/dt = power - diss_drag - diss_dashpot - diss_fric   (+ P_arm, see below)

@@ -1,4 +1,4 @@
-/* Conservation laws of the integrator with the contact law (core/integrate.c, contact.c).
+/* Conservation laws of the integrator with the contact law (core/model/integrate.c, contact.c).
  *
  *  1. Elastic, frictionless, undriven (gamma_n = zeta = mu = gdot = 0), a jammed sample
  *     (phi = 0.85) with random velocities: the total energy ekin + erot + eel stays bounded

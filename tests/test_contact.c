@@ -1,4 +1,4 @@
-/* Physics of the contact law (core/contact.c) against analytic results.
+/* Physics of the contact law (core/model/contact.c) against analytic results.
  *
  *  1. Head-on collision of two disks: coefficient of restitution and contact duration of
  *     the linear spring-dashpot, m_eff x'' = -k_n x - gamma x', omega0^2 = k_n/m_eff,
@@ -13,7 +13,7 @@
  *  4. The spring stays in the tangent plane, with its length, when a pair rotates rigidly
  *     (spring=project: it is projected, |xi| cos(dtheta) per step, the loss dissipated).
  *  5. mu = 0 keeps no springs and has no tangential channel at all.
- * State is set through core/state.h where the public API has no way to do it. */
+ * State is set through core/model/state.h where the public API has no way to do it. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -1,12 +1,12 @@
 # docs/protocol.md against the daemon: the documented commands (`### \`name\``) are exactly
-# those `help` lists, each with the same usage line; every error word of core/error.h and
+# those `help` lists, each with the same usage line; every error word of core/error/error.h and
 # every data stream is documented; and the "By hand" session (`> ` sent, `< ` expected
 # prefix up to `...`) is replayed through `nc -U` against a live daemon.
 source "$(dirname "$0")/daemon_lib.sh"
 dl_init test_daemon_doc "$1"
 SRC=$(cd "$(dirname "$0")/.." && pwd)
 DOC=$SRC/docs/protocol.md
-ERRH=$SRC/core/error.h
+ERRH=$SRC/core/error/error.h
 
 dl_check "docs/protocol.md exists" test -f "$DOC" || dl_finish
 dl_check "daemon starts" dl_start || dl_finish
@@ -39,7 +39,7 @@ done <"$DL_TMP/names.help"
 
 # ---- error words and streams ----
 words=$(sed -n 's/.*X([A-Z]*, *-[0-9]*, *"\([a-z-]*\)".*/\1/p' "$ERRH")
-dl_check "core/error.h has error words" test -n "$words"
+dl_check "core/error/error.h has error words" test -n "$words"
 for w in $words internal; do
     dl_check "error word '$w' is in the error table" grep -q "^| \`$w\` |" "$DOC"
 done

@@ -131,7 +131,7 @@ while read -r name; do
     fi
 done <"$DL_TMP/names.help"
 dl_check "rheod-protocol(7): each command's usage line is help's ($n_bad differ)" test $n_bad = 0
-for w in $(sed -n 's/.*X([A-Z]*, *-[0-9]*, *"\([a-z-]*\)".*/\1/p' "$SRC/core/error.h"); do
+for w in $(sed -n 's/.*X([A-Z]*, *-[0-9]*, *"\([a-z-]*\)".*/\1/p' "$SRC/core/error/error.h"); do
     grep -q "^\\\\fB$w\\\\fR\$" "$MAN7" || echo "$w" >>"$DL_TMP/words.missing"
 done
 missing=$(cat "$DL_TMP/words.missing" 2>/dev/null | tr '\n' ' ')

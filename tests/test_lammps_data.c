@@ -1,4 +1,4 @@
-/* Tests of core/lammps_data.c: the write/read round trip is bit for bit, a file written by
+/* Tests of core/io/lammps_data.c: the write/read round trip is bit for bit, a file written by
  * LAMMPS itself parses (when lmp is installed; skipped with a message otherwise), and
  * truncated, corrupt and foreign files are refused cleanly, leaving the sample unchanged.
  * Prints one line per check and a summary; exits non-zero if any check failed. */

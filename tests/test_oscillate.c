@@ -1,4 +1,4 @@
-/* Oscillatory shear (RH_PROG_OSCILLATE, core/control.h): the waveform, the Fourier analysis,
+/* Oscillatory shear (RH_PROG_OSCILLATE, core/model/include/control.h): the waveform, the Fourier analysis,
  * and the two limits a rheologist checks first.
  *
  * 1. Synthetic: the period is rounded to whole steps; the rate of each step makes the

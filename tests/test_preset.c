@@ -1,4 +1,4 @@
-/* Named parameter sets (core/params.c, docs/model.md "Presets").
+/* Named parameter sets (core/model/params.c, docs/model.md "Presets").
  *
  *  1. A preset sets exactly its switches and nothing else; `literal` gives back the
  *     defaults; unknown names are refused; a changed switch makes the set `custom`.

@@ -1,4 +1,4 @@
-/* Stress control (RH_PROG_STRESS, RH_PROG_STRESS_RAMP, the motor of core/control.h).
+/* Stress control (RH_PROG_STRESS, RH_PROG_STRESS_RAMP, the motor of core/model/include/control.h).
  *
  * Synthetic samples first (the motor alone, against a model of a sample: a steady flow
  * curve sigma_ss(gdot) that the stress follows with a lag, with or without noise):
@@ -35,7 +35,7 @@
  *    and falls with it, and the ramp ends on time.
  * 11. Checkpoints: a stress programme and an oscillation saved half-way and loaded go on
  *    bit for bit as the uninterrupted runs (the motor's and the oscillation's state are
- *    stored, core/checkpoint.c). */
+ *    stored, core/io/checkpoint.c). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

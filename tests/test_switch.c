@@ -1,4 +1,4 @@
-/* The switching detector (core/switch.h) on synthetic series with planted switches.
+/* The switching detector (core/analysis/switch.h) on synthetic series with planted switches.
  *
  * 1. A two-state stress series (fluid ~ 1e-4, solid ~ 1e-2, lognormal noise of 30% that
  *    never reaches the other state's threshold) with 41 planted dwells of known lengths:

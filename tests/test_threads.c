@@ -1,4 +1,4 @@
-/* Threads of the force loop and the integrator (core/contact.c, core/integrate.c).
+/* Threads of the force loop and the integrator (core/model/contact.c, core/model/integrate.c).
  *
  *  1. Reproducible: two runs with 2 threads from the same seed agree bit for bit (positions,
  *     velocities, spins, springs, every observable) after a sheared run with neighbour-list

@@ -271,7 +271,7 @@ if [[ $parts == *b* ]]; then
             fails=$((fails + 1))
         fi
     done
-    say "(rheod's own blocking estimate, core/stats.h, every step:)"
+    say "(rheod's own blocking estimate, core/analysis/stats.h, every step:)"
     for v in half predict; do lab=label_$v; say "  ${!lab}: $(grep '^# blocking' "$work/b_$v.txt" | sed 's/^# //')"; done
     say "wall: $((t1 - t0)) s for part (b); $(grep -h '^# wall' "$work/b_half.txt" | sed 's/^# //') (${label_half})"
     say "LAMMPS: $(grep -m1 '^Loop time' "$work/b.log")"

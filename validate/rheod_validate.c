@@ -12,10 +12,10 @@
  *       rate, runs K steps and prints one row every M steps (step 0 included):
  *           step strain sxy p pxx pyy pxy pyx ekin erot eel ncontact nslide
  *       with %.17g.  After the run a comment line gives rheod's blocking estimate
- *       (core/stats.h) of <sxy> and <p> over the steps after S.  LAMMPS's conventions are
+ *       (core/analysis/stats.h) of <sxy> and <p> over the steps after S.  LAMMPS's conventions are
  *       parameters of the core: veval=half arm=granular lees=lammps.
  *
- * Every other key=value goes to rh_sim_set_param (docs: core/params.c), e.g. veval=half,
+ * Every other key=value goes to rh_sim_set_param (docs: core/model/params.c), e.g. veval=half,
  * phi=0.8, mu=1.  Exit status 0, 1 on a usage error, 2 when the core refused or failed. */
 #include <math.h>
 #include <stdio.h>

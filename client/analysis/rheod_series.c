@@ -6,10 +6,10 @@
  *                [--smooth K] [--events OUT]
  *
  * FILE is a tab-separated table with a header line naming its columns; it needs step, time,
- * strain and the value column C (default sxy).  The switching detector (core/switch.h) is
+ * strain and the value column C (default sxy).  The switching detector (core/analysis/switch.h) is
  * fed the rows in order, as the daemon's `set-switch` would be fed the steps: on sxy values
  * >= high are solid, <= low fluid; on a rate column (C = gdot) the reverse.  --auto puts the
- * thresholds at the two peaks of the bimodal fit (core/hist.h; of ln C unless --lin) of the
+ * thresholds at the two peaks of the bimodal fit (core/analysis/hist.h; of ln C unless --lin) of the
  * whole column, as `set-switch ... auto` does with the series it holds.  The result is one
  * table on stdout, a header line and a row:
  *   n low high bimodal switches to_solid to_fluid rate_strain n_solid dwell_strain_solid

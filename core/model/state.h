@@ -49,7 +49,7 @@ typedef struct rh_nlist {
     int nscr, nparts;
     long nscr_n;
     double *tforce;
-    struct rh_team *team; /* the threads (core/team.h) */
+    struct rh_team *team; /* the threads (core/model/team.h) */
     int *part_bnd;        /* nscr + 1 */
     double *busy;         /* per thread, 8 doubles apart: seconds at work since the last look */
     long busy_steps;
@@ -97,7 +97,7 @@ struct rh_sim {
     char trouble[192];
     int rebuild_every;
     int nthreads;
-    void *slab; /* holds x .. tmp (core/sim.c) */
+    void *slab; /* holds x .. tmp (core/model/sim.c) */
     /* rh_sim_profile: each thread's phases on cache lines of its own */
     int prof_on;
     long prof_steps;
@@ -153,7 +153,7 @@ static inline double rh_le_image(const rh_sim *s, double *dx, double *dy)
 /* contact.c: evaluates contact forces and torques into fx/fy/tq (which it zeroes first)
  * and fills the contact parts of s->obs. */
 void rh_contact_forces(rh_sim *s);
-/* The same in parts, for a caller that runs its own team's work (core/team.h): part q of
+/* The same in parts, for a caller that runs its own team's work (core/model/team.h): part q of
  * np = nl.nparts (the pairs the slots rh_part_slot(q) .. rh_part_slot(q + 1) own) into
  * fx/fy/tq on its own slots and into its buffer nl.tforce + 3 n q on the others, which it
  * zeroes first (with np = 1 all are its own), and its sums into acc[q]; the caller adds

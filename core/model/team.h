@@ -1,4 +1,4 @@
-/* A small team of threads for the time step (core/integrate.c, core/contact.c).
+/* A small team of threads for the time step (core/model/integrate.c, core/model/contact.c).
  *
  * Why not OpenMP's parallel regions: a step at N=4900 takes about 40 us with two threads,
  * and on the machines rheod runs on (2-core VMs) libgomp needs 6-14 us to start and join a

@@ -425,7 +425,7 @@ static const field prog_fields[] = {
     FI(rh_prog, kind),       FI(rh_prog, until),        FD(rh_prog, amount),
     FL(rh_prog, start_step), FD(rh_prog, start_strain), FD(rh_prog, start_time),
     FD(rh_prog, from),       FD(rh_prog, to),           FI(rh_prog, logramp),
-    /* the motor of stress control and the oscillation (core/control.h) */
+    /* the motor of stress control and the oscillation (core/model/include/control.h) */
     FD(rh_prog, ctrl.tau),     FD(rh_prog, ctrl.gamma),   FD(rh_prog, ctrl.rate_max),
     FD(rh_prog, ctrl.rate_min), FD(rh_prog, ctrl.target), FD(rh_prog, ctrl.lnrate),
     FD(rh_prog, ctrl.lnslow),  FD(rh_prog, ctrl.eslow),

@@ -1,12 +1,11 @@
 /* The sample's life cycle and the driving programme. */
+#define _GNU_SOURCE /* sched_getaffinity, CPU_COUNT */
 #include <math.h>
+#include <sched.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-#ifdef RHEOD_HAVE_OPENMP
-#include <omp.h>
-#endif
+#include <unistd.h>
 
 #include "error.h"
 #include "state.h"
@@ -236,18 +235,25 @@ void rh_sim_profile_get(const rh_sim *s, rh_profile *out)
         for (int k = 0; k < RH_NPHASE; k++) out->t[t][k] = s->prof[t].t[k];
 }
 
+/* The processors this process may run on (its affinity mask; all online ones where the
+ * mask cannot be read). */
+static int processors(void)
+{
+    cpu_set_t set;
+    if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n > 0 ? (int)n : 1;
+}
+
 int rh_sim_set_threads(rh_sim *s, int nthreads)
 {
-#ifdef RHEOD_HAVE_OPENMP
+    /* the team is core/model/team.c's (pthreads), with or without OpenMP */
+    int np = processors();
     if (nthreads < 1) nthreads = 1;
-    if (nthreads > omp_get_num_procs()) nthreads = omp_get_num_procs();
+    if (nthreads > np) nthreads = np;
     /* the force buffers of the extra threads; without memory fewer threads run */
     while (nthreads > 1 && rh_nlist_scratch(s, nthreads) < 0) nthreads--;
     s->nthreads = nthreads;
-#else
-    (void)nthreads;
-    s->nthreads = 1;
-#endif
     return s->nthreads;
 }
 

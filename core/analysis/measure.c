@@ -1,6 +1,6 @@
 /* Statistics of a running sample since the last reset.
  *
- * Every scalar the reports need goes into a blocking accumulator (core/stats.h), so each
+ * Every scalar the reports need goes into a blocking accumulator (core/analysis/stats.h), so each
  * mean comes with an error that accounts for the correlation of successive steps, at O(1)
  * memory.  The shear stress, the pressure and the rate are also kept as bounded series for
  * distributions, the stress-strain plot and the steady-state test.  The energy budget is

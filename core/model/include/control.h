@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
 /* Stress control (a rheometer's motor) and oscillatory shear: the pure parts of the driving
- * programmes RH_PROG_STRESS, RH_PROG_STRESS_RAMP and RH_PROG_OSCILLATE (core/sim.c calls
+ * programmes RH_PROG_STRESS, RH_PROG_STRESS_RAMP and RH_PROG_OSCILLATE (core/model/sim.c calls
  * them once per step).  Plain data, no pointers: rh_prog embeds both structs and
  * checkpoints store them field by field.  docs/model.md ("Stress control and oscillation")
  * has the equations and the measured tolerances.

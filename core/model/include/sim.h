@@ -158,7 +158,8 @@ void rh_sim_view(const rh_sim *s, rh_view *v);
 size_t rh_sim_bytes(const rh_sim *s);
 /* Neighbour-list rebuilds so far (for benchmarks and the skin choice). */
 long rh_sim_rebuilds(const rh_sim *s);
-/* Threads for the force loop (OpenMP); 1 when built without it. */
+/* Threads of a step (a team of pthreads, core/model/team.c), at most as many as the
+ * processors this process may run on; returns the count that runs. */
 int rh_sim_set_threads(rh_sim *s, int nthreads);
 /* Where the time of the steps goes (benchmarks, docs/performance.md): wall seconds per
  * thread in each phase of a step, summed over the steps since rh_sim_profile(s, 1), which

@@ -16,7 +16,7 @@ typedef struct rh_meas rh_meas;
 typedef struct rh_estimate {
     double mean, err;
     long block;   /* block size in samples the error was taken at */
-    int reliable; /* the blocking test converged (core/stats.h); 0: the window is short and
+    int reliable; /* the blocking test converged (core/analysis/stats.h); 0: the window is short and
                    * err comes from the fitted blocking curve, right on average but itself
                    * uncertain (by ~30% below ~100 tau) */
     double tau;   /* integrated correlation time in samples, (err/err_naive)^2/2 */

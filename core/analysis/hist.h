@@ -69,7 +69,7 @@ typedef struct rh_bimodal {
     double tau_int;          /* integrated correlation time, in the order given (a time
                               * series), of each sample's offset from the mean of its more
                               * likely component: the correlation within a state (blocking,
-                              * core/stats.h; 0.5 for independent samples; 0 when the mixture
+                              * core/analysis/stats.h; 0.5 for independent samples; 0 when the mixture
                               * degenerated) */
     double n_eff;            /* n / (2 tau_int): the independent samples they are worth (0
                               * when the mixture degenerated) */

@@ -19,7 +19,7 @@
  *
  * The two particle loops are written once, inline, with the switches (rotation, predicted
  * velocities) as arguments that each caller fixes, so the compiler drops what a scene does
- * not need.  With threads (core/team.h) the whole step runs on the team, in fixed parts
+ * not need.  With threads (core/model/team.h) the whole step runs on the team, in fixed parts
  * (state.h: rh_part_slot) that the threads take in consecutive runs: the particle loops
  * over the parts' slots, the contact forces over the pairs the parts' slots own (each
  * part's forces on its own slots in place, on partners across its borders into a buffer
