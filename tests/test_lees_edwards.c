@@ -6,7 +6,7 @@
  *    x_j + offset reaches 2L), with a reference spring-dashpot law written here from
  *    contact.c's header comment, and compared with the core's kernel, and so is the contact
  *    part of the pressure tensor.  Frictionless (mu = 0), and through the frictional kernel
- *    (which has its own copy of the image code) with k_t = 0 so that only the normal part
+ *    (which once had its own copy of the image code) with k_t = 0 so that only the normal part
  *    acts; at the offset the sample reached, at 0, L/2, just below L, 0.8137 L, and at
  *    strain 1e4 + gamma (offset = fmod(strain L, L) set directly), then 300 steps on.
  * 2. With the full frictional law (whatever its details): the forces and torques are
@@ -21,8 +21,15 @@
  *    boundary gives x -> x - offset, v_x -> v_x - gdot L exactly, every crossing of the bottom
  *    the reverse, and the velocity relative to the flow is continuous throughout; a contact
  *    through the boundary stays continuous while its disk crosses; a disk that ends a step a
- *    hair below y = 0 (y + L rounds to L) keeps a valid image. */
+ *    hair below y = 0 (y + L rounds to L) keeps a valid image.
+ * 5. The forms of lees_edwards.h: the force loop's former fast path (old_fast_image) gives
+ *    the reference image's (rh_le_min_image) dx, dy and velocity shift bit for bit on random
+ *    pairs of positions in the box, with offsets near 0, near L and anywhere between and
+ *    positions on and near the edges; the reference is a minimum image (|dx|, |dy| <= L/2,
+ *    an image of the separation); rh_le_wrap puts points that left the box by less than L
+ *    back as images of themselves, and rh_le_offset_advance keeps the offset in [0, L). */
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -588,8 +595,129 @@ static void test_edge_crossing(void)
     }
 }
 
+/* The force loop's own image until lees_edwards.h (the x wrap inside the rare sheared
+ * branch, one x wrap), for positions in the box: dropped because it did not pay
+ * (lees_edwards.h); kept here to show that the reference gives its bits. */
+static double old_fast_image(double L, double half, double off, double shift, double *dx_,
+                             double *dy_)
+{
+    double dx = *dx_, dy = *dy_, dvs = 0.0;
+    if (fabs(dy) > half) { /* rare, and clustered in the first and last rows */
+        if (dy > half) {
+            dy -= L, dx -= off, dvs = -shift;
+            if (dx < -half) dx += L;
+        } else {
+            dy += L, dx += off, dvs = shift;
+            if (dx > half) dx -= L;
+        }
+    }
+    if (fabs(dx) > half) dx -= dx > half ? L : -L; /* across the x boundary: rare too */
+    *dx_ = dx, *dy_ = dy;
+    return dvs;
+}
+
+/* xorshift64*: the same inputs on every run */
+static uint64_t rng_state = 0x9e3779b97f4a7c15ULL;
+static double urand(void)
+{
+    rng_state ^= rng_state >> 12, rng_state ^= rng_state << 25, rng_state ^= rng_state >> 27;
+    return (double)((rng_state * 2685821657736338717ULL) >> 11) * 0x1.0p-53;
+}
+
+/* a coordinate in [0, L): anywhere, or on or a few ulps from an edge */
+static double coord(double L)
+{
+    const double u = urand();
+    if (u < 0.6) return urand() * L;
+    const double edges[] = {0.0, 0x1p-1074, 1e-300, 1e-16, 0.5 * L, nextafter(0.5 * L, 0.0),
+                            nextafter(L, 0.0), nextafter(nextafter(L, 0.0), 0.0), L - 1e-12};
+    return edges[(int)(urand() * 9) % 9];
+}
+
+static int same(double a, double b)
+{
+    return memcmp(&a, &b, sizeof a) == 0;
+}
+
+static void test_image_forms(void)
+{
+    printf("lees_edwards.h: the former fast path against the reference image, the wrap, the offset\n");
+    const double Ls[] = {8.0, 37.5, 1.0e3 / 3.0};
+    long pairs = 0, across = 0, differ = 0, notmin = 0, notimage = 0;
+    for (int q = 0; q < 3; q++) {
+        const double L = Ls[q], half = 0.5 * L, shift = 0.37 * L;
+        for (int t = 0; t < 200000; t++) {
+            double off;
+            const double u = urand();
+            if (u < 0.25) off = urand() * 1e-9 * L; /* near 0 */
+            else if (u < 0.5) off = nextafter(L, 0.0) - urand() * 1e-9 * L; /* near L */
+            else if (u < 0.55) off = (t & 1) ? 0.0 : nextafter(L, 0.0);
+            else off = urand() * L;
+            if (!(off < L)) off = nextafter(L, 0.0);
+            const double xi = coord(L), yi = coord(L), xj = coord(L), yj = coord(L);
+            double rdx = xi - xj, rdy = yi - yj, fdx = rdx, fdy = rdy;
+            const double rv = rh_le_min_image(L, off, shift, &rdx, &rdy);
+            const double fv = old_fast_image(L, half, off, shift, &fdx, &fdy);
+            pairs++;
+            across += rv != 0.0;
+            differ += !(same(rv, fv) && same(rdx, fdx) && same(rdy, fdy));
+            notmin += !(fabs(rdx) <= half && fabs(rdy) <= half);
+            /* an image: dy = yi - yj + k L, dx = xi - xj + k off (mod L), dvx = -k shift */
+            const int k = rv < 0.0 ? 1 : rv > 0.0 ? -1 : 0;
+            const double ey = rdy - (yi - yj) - (k == 1 ? -L : k == -1 ? L : 0.0);
+            double ex = rdx - (xi - xj) + k * off;
+            ex -= L * nearbyint(ex / L);
+            notimage += !(fabs(ey) <= 1e-12 * L && fabs(ex) <= 1e-12 * L);
+        }
+    }
+    printf("  %ld pairs, %ld across the sheared boundary\n", pairs, across);
+    CHECK(across > 1000, "the inputs cross the sheared boundary often (%ld)", across);
+    CHECK(differ == 0, "the force loop's former fast path equals the reference bit for bit (%ld differ)", differ);
+    CHECK(notmin == 0, "the reference is a minimum image, |dx|, |dy| <= L/2 (%ld not)", notmin);
+    CHECK(notimage == 0, "the reference is an image of the separation (%ld not)", notimage);
+
+    /* the wrap: points up to L outside the box come back as their images */
+    long bad = 0, outside = 0;
+    const double L = 8.0, shift = 0.3 * L;
+    for (int t = 0; t < 200000; t++) {
+        const double off = (t % 4 == 0) ? nextafter(L, 0.0) : (t % 4 == 1) ? 0.0 : urand() * L;
+        double x = coord(L) + (urand() - 0.5) * 1.9 * L, y = coord(L) + (urand() - 0.5) * 1.9 * L;
+        if (t % 7 == 0) y = -0x1p-60 * (1.0 + urand()); /* y + L rounds to L */
+        const double x0 = x, y0 = y, vx0 = 0.25;
+        double vx = vx0;
+        const int in = rh_le_wrap(L, off, shift, &x, &y, &vx);
+        outside += !in;
+        const int k = y0 >= L ? 1 : y0 < 0.0 ? -1 : 0;
+        double ex = x - rh_le_cross_x(x0, k, off);
+        if (k == 0) ex = x - x0;
+        ex -= L * nearbyint(ex / L);
+        const double ey = y - (y0 - k * L);
+        bad += !(in && fabs(ex) <= 1e-12 * L && fabs(ey) <= 1e-12 * L &&
+                 vx == vx0 - k * shift && x >= 0.0 && x < L && y >= 0.0 && y < L);
+    }
+    CHECK(outside == 0 && bad == 0,
+          "rh_le_wrap: every point that left by less than L is back in the box as its image (%ld "
+          "outside, %ld wrong)",
+          outside, bad);
+    double xr = 30.0, yr = 1.0, vr = 0.0;
+    CHECK(!rh_le_wrap(L, 1.0, shift, &xr, &yr, &vr), "rh_le_wrap: a runaway is reported");
+
+    /* the offset */
+    long outofrange = 0;
+    for (int t = 0; t < 100000; t++) {
+        double off = urand() * L;
+        if (t % 3 == 0) off = nextafter(L, 0.0);
+        if (t % 3 == 1) off = 0.0;
+        const double d = (urand() - 0.5) * ((t % 5 == 0) ? 1e3 * L : 1e-3 * L);
+        const double o = rh_le_offset_advance(L, off, d);
+        outofrange += !(o >= 0.0 && o < L);
+    }
+    CHECK(outofrange == 0, "rh_le_offset_advance keeps the offset in [0, L) (%ld not)", outofrange);
+}
+
 int main(void)
 {
+    test_image_forms();
     test_images(0.0);
     test_images(1.0);
     test_invariance();

@@ -18,6 +18,7 @@
 #include <gsl/gsl_multifit_nlinear.h>
 
 #include "error.h"
+#include "lees_edwards.h"
 
 int rh_corr_init(rh_corr *c, double L, int nbins, double width)
 {
@@ -55,15 +56,8 @@ static inline void add_pair(const rh_corr *c, pair_acc *acc, double xi, double y
 {
     double L = c->L;
     double dy = yi - yj, dx = xi - xj;
-    if (dy > 0.5 * L) {
-        dy -= L;
-        dx -= off;
-    } else if (dy < -0.5 * L) {
-        dy += L;
-        dx += off;
-    }
+    rh_le_min_image(L, off, 0.0, &dx, &dy); /* no velocity shift needed */
     if (!(fabs(dy) < c->width)) return;
-    dx -= L * rint(dx / L);
     dx = fabs(dx);
     int b = 1 + (int)(dx / c->dx);
     if (b > c->nbins - 1) b = c->nbins - 1;

@@ -103,7 +103,7 @@ typedef struct {
     double *ffx, *ffy, *ftq; /* on the other slots (partners across the part's borders):
                               * the part's own buffer (with one part: fx, fy, tq) */
     long lo, hi;
-    double L, half, off, shift;
+    double L, off, shift;
     double kn, gn, kt, gt, mu, kt_inv, dth, mid;
 } kctx;
 
@@ -130,30 +130,20 @@ static inline int has_spring(const double *hx, const double *hy, long k)
 
 /* First pass over pairs k0..k1: keep those in contact in cand[] (returns how many), and with
  * friction the pairs out of contact that still hold a spring in opened[] (*nopen).  The
- * Lees-Edwards image is rh_le_image()'s (state.h), written with the x wrap inside the rare
- * branch of the sheared image: x lies in [0, L), so dx needs one wrap except after the
- * image offset. */
+ * Lees-Edwards image is lees_edwards.h's rh_le_min_image, as everywhere (a fast path of its
+ * own did not pay: lees_edwards.h). */
 static inline __attribute__((always_inline)) int find_contacts(const kctx *c, int friction,
                                                                long k0, long k1,
                                                                cand_t *restrict cand,
                                                                long *restrict opened, int *nopen)
 {
     const double *restrict x = c->x, *restrict y = c->y, *restrict rad = c->rad;
-    const double L = c->L, half = c->half, off = c->off, shift = c->shift;
+    const double L = c->L, off = c->off, shift = c->shift;
     int nb = 0, no = 0;
     for (long k = k0; k < k1; k++) {
         const long i = c->own[k], j = c->nbr[k];
-        double dx = x[i] - x[j], dy = y[i] - y[j], dvs = 0.0;
-        if (fabs(dy) > half) { /* rare, and clustered in the first and last rows */
-            if (dy > half) {
-                dy -= L, dx -= off, dvs = -shift;
-                if (dx < -half) dx += L;
-            } else {
-                dy += L, dx += off, dvs = shift;
-                if (dx > half) dx -= L;
-            }
-        }
-        if (fabs(dx) > half) dx -= dx > half ? L : -L; /* across the x boundary: rare too */
+        double dx = x[i] - x[j], dy = y[i] - y[j];
+        const double dvs = rh_le_min_image(L, off, shift, &dx, &dy);
         const double rs = rad[i] + rad[j], r2 = dx * dx + dy * dy;
         cand->k[nb] = k, cand->i[nb] = i, cand->j[nb] = j;
         cand->dx[nb] = dx, cand->dy[nb] = dy, cand->dvs[nb] = dvs;
@@ -432,7 +422,7 @@ void rh_contact_part(rh_sim *s, int t, int nth, double dth, rh_cacc *acc)
         .vx = s->vex, .vy = s->vey, .w = s->wex,
         .hvx = s->vx, .hvy = s->vy, .hw = s->w, /* may alias vx, vy, w: read only */
         .start = nl->start, .own = nl->own, .nbr = nl->nbr, .hx = nl->hx, .hy = nl->hy,
-        .L = s->L, .half = 0.5 * s->L, .off = s->offset, .shift = s->gdot * s->L,
+        .L = s->L, .off = s->offset, .shift = s->gdot * s->L,
         .kn = p->kn, .gn = p->gn, .kt = p->kt, .gt = p->gt, .mu = p->mu,
         .kt_inv = p->kt > 0 ? 1.0 / p->kt : 0.0, .dth = dth,
         .mid = p->veval == RH_VEVAL_PREDICT ? 0.5 * dth : 0.0,

@@ -122,18 +122,7 @@ static long wrap(rh_sim *s)
     for (long i = 0; i < s->n; i++) {
         double xi = s->x[i], yi = s->y[i];
         if (xi >= 0.0 && xi < L && yi >= 0.0 && yi < L) continue;
-        if (yi >= L) {
-            yi -= L, xi -= off, s->vx[i] -= shift;
-        } else if (yi < 0.0) {
-            yi += L, xi += off, s->vx[i] += shift;
-            if (yi >= L) yi = nextafter(L, 0.0); /* -tiny + L rounded up to L */
-        }
-        /* after the shift |x| < 3L unless the particle moved more than L */
-        xi += xi < 0.0 ? L : 0.0;
-        xi += xi < 0.0 ? L : 0.0;
-        xi -= xi >= L ? L : 0.0;
-        xi -= xi >= L ? L : 0.0;
-        if (!(xi >= 0.0 && xi < L && yi >= 0.0 && yi < L)) {
+        if (!rh_le_wrap(L, off, shift, &xi, &yi, &s->vx[i])) {
             xi = fmod(fmod(xi, L) + L, L); /* runaway or NaN */
             yi = fmod(fmod(yi, L) + L, L);
             if (!(xi >= 0.0 && xi < L)) xi = 0.0;
@@ -366,10 +355,7 @@ int rh_integrate_step(rh_sim *s)
     /* the box at t+dt; lees=lammps keeps the offset of t for this step's wrap and forces
      * and advances it after them, as LAMMPS's fix deform does at end_of_step
      * (docs/validation.md, convention 1) */
-    double off = s->offset + gdot * dt * L;
-    if (off >= L) off -= L;
-    if (off < 0.0) off += L;
-    if (off >= L || off < 0.0) off = fmod(fmod(off, L) + L, L); /* huge rates only */
+    const double off = rh_le_offset_advance(L, s->offset, gdot * dt * L);
     const int lag = p->lees == RH_LEES_LAMMPS;
     if (!lag) s->offset = off;
     kahan_add(&s->strain, &s->strain_c, gdot * dt);

@@ -306,10 +306,10 @@ int rh_nlist_build(rh_sim *s)
             double xs = s->x[i];
             if (row >= ncy) { /* image above: x_j + offset near x_i */
                 row -= ncy;
-                xs -= s->offset;
+                xs = rh_le_cross_x(xs, 1, s->offset);
             } else if (row < 0) {
                 row += ncy;
-                xs += s->offset;
+                xs = rh_le_cross_x(xs, -1, s->offset);
             } else {
                 across = 0;
             }

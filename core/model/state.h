@@ -9,6 +9,7 @@
 
 #include <stdint.h>
 
+#include "lees_edwards.h"
 #include "sim.h"
 
 /* Half Verlet list in CSR form: the partners j of slot i are nbr[start[i] .. start[i+1]),
@@ -127,27 +128,12 @@ int rh_nlist_history_enable(rh_sim *s, int on);
 int rh_nlist_owners(rh_sim *s);              /* derives own[] when !own_ok */
 int rh_nlist_scratch(rh_sim *s, int nthreads); /* buffers and team for nthreads threads */
 
-/* Lees-Edwards minimum image of r_i - r_j; returns the x-velocity shift of j's image
- * relative to j itself (0 or -+gdot*L, to be added to v_i - v_j). */
+/* Lees-Edwards minimum image of r_i - r_j in the sample's box (lees_edwards.h); returns
+ * the x-velocity shift of j's image relative to j itself (0 or -+gdot*L, to be added to
+ * v_i - v_j). */
 static inline double rh_le_image(const rh_sim *s, double *dx, double *dy)
 {
-    const double L = s->L, half = 0.5 * s->L;
-    double dvx = 0.0;
-    if (*dy > half) {
-        *dy -= L;
-        *dx -= s->offset;
-        dvx = -s->gdot * L;
-    } else if (*dy < -half) {
-        *dy += L;
-        *dx += s->offset;
-        dvx = s->gdot * L;
-    }
-    /* dx can be up to 2L away after the offset: two conditional wraps suffice */
-    if (*dx > half) *dx -= L;
-    if (*dx > half) *dx -= L;
-    if (*dx < -half) *dx += L;
-    if (*dx < -half) *dx += L;
-    return dvx;
+    return rh_le_min_image(s->L, s->offset, s->gdot * s->L, dx, dy);
 }
 
 /* contact.c: evaluates contact forces and torques into fx/fy/tq (which it zeroes first)
