@@ -56,7 +56,7 @@ static inline void add_pair(const rh_corr *c, pair_acc *acc, double xi, double y
 {
     double L = c->L;
     double dy = yi - yj, dx = xi - xj;
-    rh_le_min_image(L, off, 0.0, &dx, &dy); /* no velocity shift needed */
+    rh_le_min_image_any(L, off, 0.0, &dx, &dy); /* x unwrapped, any offset; no velocity */
     if (!(fabs(dy) < c->width)) return;
     dx = fabs(dx);
     int b = 1 + (int)(dx / c->dx);
