@@ -10,7 +10,7 @@ static int help_line(proto_out *o, const rhd_cmd *cmd)
     char line[512];
     snprintf(line, sizeof line, "# %s%s%s -- %s", cmd->name, *cmd->usage ? " " : "", cmd->usage,
              cmd->help);
-    return rhd_out_line(o, line);
+    return proto_text_line(o, line);
 }
 
 /* `ok lines=K` and K lines "# NAME USAGE -- HELP". */

@@ -330,35 +330,6 @@ int rhd_one_key(rhd_call *c, const char *const *keys, int *which)
     return 0;
 }
 
-int rhd_out_line(proto_out *o, const char *text)
-{
-    /* protocol/format.h has no writer for a line of free text; this one keeps proto_out's
-     * contract (NUL-terminated buf, sticky overflow, fixed storage never grows). */
-    if (o->overflow) return RH_ENOMEM;
-    size_t n = strlen(text) + 1;
-    if (o->cap == 0 || n > o->cap - 1 - o->len) {
-        size_t need = o->len + n + 1, cap = o->cap ? o->cap : 256;
-        while (cap < need)
-            cap *= 2;
-        char *nb = o->fixed ? NULL : realloc(o->buf, cap);
-        if (!nb) {
-            o->overflow = 1;
-            return RH_ENOMEM;
-        }
-        o->buf = nb;
-        o->cap = cap;
-    }
-    char *p = o->buf + o->len;
-    for (const char *s = text; *s; s++) {
-        unsigned char ch = (unsigned char)*s;
-        *p++ = (ch >= 0x20 && ch <= 0x7e) ? (char)ch : '?';
-    }
-    *p++ = '\n';
-    *p = '\0';
-    o->len += n;
-    return 0;
-}
-
 /* ---- programmes ---- */
 
 /* Limits of a programme's length (the core only asks for a positive finite one). */

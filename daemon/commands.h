@@ -82,8 +82,6 @@ int rhd_prog_length(rhd_call *c, rh_prog *g, int mode, const char *usage);
 const char *rhd_until_name(int until);
 /* The refusal of a command that would step an unstable sample (bad-state). */
 int rhd_refuse_unstable(rhd_call *c);
-/* Appends one line of free text (help): bytes outside 0x20..0x7e become '?'. */
-int rhd_out_line(proto_out *o, const char *text);
 
 /* The `status` reply into o (busy: the command that is running, "none" for a reply of the
  * engine itself; queued_us: how long the request waited). */

@@ -240,3 +240,17 @@ int proto_err(proto_out *o, const char *word, const char *fmt, ...)
     commit(o, n);
     return 0;
 }
+
+int proto_text_line(proto_out *o, const char *text)
+{
+    size_t n = strlen(text);
+    char *p = reserve(o, n + 1);
+    if (!p) return RH_ENOMEM;
+    for (size_t i = 0; i < n; i++) {
+        unsigned char ch = (unsigned char)text[i];
+        p[i] = (ch >= 0x20 && ch <= 0x7e) ? (char)ch : '?';
+    }
+    p[n] = '\n';
+    commit(o, n + 1);
+    return 0;
+}

@@ -56,6 +56,10 @@ int proto_table_row(proto_out *o, const double *vals, int n);
 int proto_err(proto_out *o, const char *word, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
+/* One line of free text (help's "# ..." lines) and its "\n": every byte outside 0x20..0x7e
+ * becomes '?', so the line cannot break framing. */
+int proto_text_line(proto_out *o, const char *text);
+
 /* Writes v as the reply grammar does ("%.17g", "nan", "inf", "-inf") into buf[size], like
  * snprintf: returns the length the text needs, always < 32, so buf[32] never truncates. */
 size_t proto_fmt_double(char *buf, size_t size, double v);

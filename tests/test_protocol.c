@@ -551,6 +551,29 @@ static void test_format_overflow(void)
     proto_out_free(&g);
 }
 
+/* proto_text_line: free text made printable, one line; fixed storage never grows. */
+static void test_format_text_line(void)
+{
+    proto_out g;
+    proto_out_init(&g);
+    CHECK(proto_text_line(&g, "# help\t\x01x") == 0 && strcmp(g.buf, "# help??x\n") == 0,
+          "text line: bytes outside 0x20..0x7e become '?', one newline");
+    char big[3000];
+    memset(big, 'a', sizeof big - 1);
+    big[sizeof big - 1] = '\0';
+    CHECK(proto_text_line(&g, big) == 0 && g.len == 10 + 3000 && g.buf[g.len - 1] == '\n' &&
+              g.buf[g.len] == '\0',
+          "text line: growable storage grows");
+    proto_out_free(&g);
+    char store[8];
+    proto_out o;
+    proto_out_init_fixed(&o, store, sizeof store);
+    CHECK(proto_text_line(&o, "# 1234") == 0 && strcmp(store, "# 1234\n") == 0,
+          "text line: fills fixed storage exactly");
+    CHECK(proto_text_line(&o, "x") == RH_ENOMEM && o.overflow && o.len == 7,
+          "text line: fixed storage does not grow, overflow is sticky");
+}
+
 /* The reader and parser together: a formatted reply line parses back to the same pairs. */
 static void test_format_parse_agree(void)
 {
@@ -594,6 +617,7 @@ int main(void)
     test_format_replies();
     test_format_err();
     test_format_overflow();
+    test_format_text_line();
     test_format_parse_agree();
     printf("test_protocol: %d passed, %d failed\n", passed, failed);
     return failed ? 1 : 0;
