@@ -19,6 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "contact.h"
 #include "sim.h"
 #include "state.h"
 #include "testutil.h"

@@ -33,7 +33,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "contact.h"
 #include "error.h"
+#include "neighbor.h"
 #include "state.h"
 #include "testutil.h"
 

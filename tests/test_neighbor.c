@@ -24,6 +24,7 @@
 #include <gsl/gsl_rng.h>
 
 #include "error.h"
+#include "neighbor.h"
 #include "state.h"
 #include "testutil.h"
 

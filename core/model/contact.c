@@ -32,10 +32,11 @@
  * (about 40% of the list at phi = 0.79) in a small candidate buffer without a branch on
  * the outcome, which is unpredictable; the second pass evaluates the contact law on the
  * candidates only.  A pair out of contact with a spring left over (a contact that opened)
- * is handled in the first pass, rarely.  The contact law is one function, contact(), for
- * all conventions; the paper's default is instantiated with its switches as constants so
- * the compiler drops the dead alternatives, any other combination runs the same code with
- * the switches read at run time.
+ * is handled in the first pass, rarely.  The contact law is written once for all
+ * conventions (normal_contacts() without friction, frictional_contacts() with it, the
+ * conventions a conv_t argument); the paper's default is instantiated with its switches
+ * as constants so the compiler drops the dead alternatives, any other combination runs the
+ * same code with the switches read at run time.
  * Threads (state.h, rh_nlist): the slots are cut into nl.nparts parts (rh_part_slot), part
  * q of the pairs is the pairs its slots own; a part writes the forces on its own slots
  * into fx/fy/tq directly (no other part writes there) and those on partners outside its
@@ -49,17 +50,11 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "contact.h"
+#include "neighbor.h"
+#include "simd.h"
 #include "state.h"
 #include "team.h"
-
-/* The hot loops are built twice, for x86-64 and for AVX2 (without FMA: no contraction, so
- * the same operations round the same way), and the loader picks by the processor. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(RHEOD_NO_CLONES) && \
-    !defined(__SANITIZE_THREAD__) /* TSan runs no ifunc resolver */
-#define RH_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define RH_CLONES
-#endif
 
 typedef rh_cacc acc_t;
 
@@ -183,15 +178,8 @@ static inline __attribute__((always_inline)) double open_springs(const kctx *c, 
     return dfric;
 }
 
-#ifdef _OPENMP
-#define RH_STR(x) #x
-#define RH_SIMD(clauses) _Pragma(RH_STR(omp simd clauses))
-#else
-#define RH_SIMD(clauses)
-#endif
-
 /* What the contact law gives each candidate, before it is added to the particles: the
- * candidates are evaluated in a loop the compiler vectorises (RH_SIMD, OpenMP's simd: the
+ * candidates are evaluated in a loop the compiler vectorises (RH_SIMD, simd.h: the
  * sums run in vector lanes, fixed when the program is built, so results stay bitwise
  * reproducible), then added to the particles in their order by a plain loop, since two
  * candidates may share a particle. */

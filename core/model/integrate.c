@@ -31,18 +31,13 @@
 #include <stdio.h>
 #include <time.h>
 
+#include "contact.h"
 #include "error.h"
+#include "integrate.h"
+#include "neighbor.h"
+#include "simd.h"
 #include "state.h"
 #include "team.h"
-
-/* The hot loops are built twice, for x86-64 and for AVX2 (without FMA: no contraction, so
- * the same operations round the same way), and the loader picks by the processor. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(RHEOD_NO_CLONES) && \
-    !defined(__SANITIZE_THREAD__) /* TSan runs no ifunc resolver */
-#define RH_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define RH_CLONES
-#endif
 
 static inline void kahan_add(double *sum, double *c, double v)
 {
@@ -51,18 +46,12 @@ static inline void kahan_add(double *sum, double *c, double v)
     *sum = t;
 }
 
-/* The loops are branch-free so that the compiler vectorises them (RH_SIMD: OpenMP's simd,
- * which also lets it split the sums and maxima into vector lanes; the lane count is fixed
+/* The loops are branch-free so that the compiler vectorises them (RH_SIMD, simd.h:
+ * OpenMP's simd, which also lets it split the sums and maxima into vector lanes; the lane count is fixed
  * when the program is built, so results stay bitwise reproducible; core/CMakeLists.txt
  * compiles this file with -fno-trapping-math, without which the selects would be branches:
  * it changes no result).  Rare events (a particle out of the box after the wrap: a runaway
  * or NaN) are detected from the sums and dealt with in a separate pass. */
-#ifdef _OPENMP
-#define RH_STR(x) #x
-#define RH_SIMD(clauses) _Pragma(RH_STR(omp simd clauses))
-#else
-#define RH_SIMD(clauses)
-#endif
 
 /* What the first loop finds: the largest squared non-affine displacement since the list
  * build, the largest squared displacement relative to the flow in this step (each

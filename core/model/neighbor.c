@@ -23,6 +23,7 @@
 #include <string.h>
 
 #include "error.h"
+#include "neighbor.h"
 #include "state.h"
 #include "team.h"
 

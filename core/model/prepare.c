@@ -10,7 +10,11 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "contact.h"
 #include "error.h"
+#include "integrate.h"
+#include "neighbor.h"
+#include "prepare.h"
 #include "state.h"
 
 /* Elastic normal forces only, into fx/fy; returns the largest |F| and the energy. */
@@ -45,16 +49,18 @@ static double elastic_forces(rh_sim *s, double *energy, double *maxov)
     return sqrt(fmax2);
 }
 
+/* lees_edwards.h's wrap, with the x taken back by a floor: a relaxation step is not bounded
+ * as a step of the integrator is. */
 static void wrap(rh_sim *s, long i)
 {
     const double L = s->L;
     if (s->y[i] >= L) {
         s->y[i] -= L;
-        s->x[i] -= s->offset;
+        s->x[i] = rh_le_cross_x(s->x[i], 1, s->offset);
         s->vx[i] -= s->gdot * L;
     } else if (s->y[i] < 0.0) {
         s->y[i] += L;
-        s->x[i] += s->offset;
+        s->x[i] = rh_le_cross_x(s->x[i], -1, s->offset);
         s->vx[i] += s->gdot * L;
         if (s->y[i] >= L) s->y[i] = nextafter(L, 0.0); /* -tiny + L rounded up to L */
     }

@@ -7,7 +7,11 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "contact.h"
 #include "error.h"
+#include "integrate.h"
+#include "neighbor.h"
+#include "prepare.h"
 #include "state.h"
 
 /* The per-particle arrays, in the order of their place in the slab. */

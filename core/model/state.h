@@ -109,25 +109,6 @@ struct rh_sim {
 };
 _Static_assert(RH_NPHASE <= 8, "a thread's phases fill one cache line");
 
-/* neighbor.c */
-int rh_nlist_alloc(rh_sim *s);
-void rh_nlist_free(rh_nlist *nl);
-int rh_nlist_build(rh_sim *s); /* sorts particles by cell, rebuilds, carries history */
-int rh_nlist_needs_build(const rh_sim *s);
-/* the same from a copy of what it reads (rh_nlist_due_now) and the largest displacement:
- * the threads of a step decide it each on its own from a copy made before the step, which
- * the rebuild then changes at will */
-typedef struct {
-    int every;
-    long nbuild;
-    double strain_since, rlist, r_large;
-} rh_build_due;
-rh_build_due rh_nlist_due_now(const rh_sim *s);
-int rh_nlist_due(const rh_build_due *b, double dmax2);
-int rh_nlist_history_enable(rh_sim *s, int on);
-int rh_nlist_owners(rh_sim *s);              /* derives own[] when !own_ok */
-int rh_nlist_scratch(rh_sim *s, int nthreads); /* buffers and team for nthreads threads */
-
 /* Lees-Edwards minimum image of r_i - r_j in the sample's box (lees_edwards.h); returns
  * the x-velocity shift of j's image relative to j itself (0 or -+gdot*L, to be added to
  * v_i - v_j). */
@@ -136,35 +117,7 @@ static inline double rh_le_image(const rh_sim *s, double *dx, double *dy)
     return rh_le_min_image(s->L, s->offset, s->gdot * s->L, dx, dy);
 }
 
-/* contact.c: evaluates contact forces and torques into fx/fy/tq (which it zeroes first)
- * and fills the contact parts of s->obs. */
-void rh_contact_forces(rh_sim *s);
-/* The same in parts, for a caller that runs its own team's work (core/model/team.h): part q of
- * np = nl.nparts (the pairs the slots rh_part_slot(q) .. rh_part_slot(q + 1) own) into
- * fx/fy/tq on its own slots and into its buffer nl.tforce + 3 n q on the others, which it
- * zeroes first (with np = 1 all are its own), and its sums into acc[q]; the caller adds
- * the buffers onto each part's slots with rh_contact_sum() once all parts are done, and
- * rh_contact_finish() makes the observables of acc[0 .. np), in part order.  nl.own must
- * be valid (own_ok). */
-typedef struct rh_cacc {
-    _Alignas(64) double wxx; /* whole cache lines: each part's written by its thread */
-    double wyy, wxy, wyx, eel, ddash, dfric, maxov;
-    long nc, ns;
-} rh_cacc;
-int rh_contact_threads(const rh_sim *s); /* threads of the step now: 1 or nl.nscr */
-void rh_contact_part(rh_sim *s, int q, int np, double dth, rh_cacc *acc);
-void rh_contact_finish(rh_sim *s, const rh_cacc *acc, int np);
-/* fx/fy/tq on the slots of part q of np > 1: the other parts' buffers added, in part order. */
-void rh_contact_sum(rh_sim *s, int q, int np);
-/* The same at a state set from outside (prepare, set-phi, a given configuration): the
- * springs are taken as they are, without a step's increment (as LAMMPS's setup). */
-void rh_contact_forces_setup(rh_sim *s);
-
-/* integrate.c */
-void rh_obs_refresh(rh_sim *s);
-int rh_integrate_step(rh_sim *s);
-
-/* prepare.c */
-int rh_relax(rh_sim *s, int max_iter, double ftol);
+/* The internals of each part of the step are in its own header (contact.h, integrate.h,
+ * neighbor.h, prepare.h): this one is the state they share. */
 
 #endif
