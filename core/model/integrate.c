@@ -47,8 +47,9 @@ static inline void kahan_add(double *sum, double *c, double v)
 }
 
 /* The loops are branch-free so that the compiler vectorises them (RH_SIMD, simd.h:
- * OpenMP's simd, which also lets it split the sums and maxima into vector lanes; the lane count is fixed
- * when the program is built, so results stay bitwise reproducible; core/CMakeLists.txt
+ * OpenMP's simd, which also lets it split the sums and maxima into vector lanes; the lane
+ * count is fixed when the program is built, so results stay bitwise reproducible;
+ * core/CMakeLists.txt
  * compiles this file with -fno-trapping-math, without which the selects would be branches:
  * it changes no result).  Rare events (a particle out of the box after the wrap: a runaway
  * or NaN) are detected from the sums and dealt with in a separate pass. */
