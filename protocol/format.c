@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../core/error.h"
+#include "error.h"
 
 #define NUM_MAX 32 /* "%.17g" of a double needs at most 24 bytes plus the terminator */
 
@@ -238,5 +238,19 @@ int proto_err(proto_out *o, const char *word, const char *fmt, ...)
     }
     *p = '\n';
     commit(o, n);
+    return 0;
+}
+
+int proto_text_line(proto_out *o, const char *text)
+{
+    size_t n = strlen(text);
+    char *p = reserve(o, n + 1);
+    if (!p) return RH_ENOMEM;
+    for (size_t i = 0; i < n; i++) {
+        unsigned char ch = (unsigned char)text[i];
+        p[i] = (ch >= 0x20 && ch <= 0x7e) ? (char)ch : '?';
+    }
+    p[n] = '\n';
+    commit(o, n + 1);
     return 0;
 }

@@ -148,7 +148,7 @@ done <"$DL_TMP/names.help"
 dl_check "rheod-protocol(7): each command's usage line is help's ($n_bad differ)" test "$n_bad" = 0
 while read -r w; do
     grep -q "^\\\\fB$w\\\\fR\$" "$MAN7" || echo "$w" >>"$DL_TMP/words.missing"
-done < <(sed -n 's/.*X([A-Z]*, *-[0-9]*, *"\([a-z-]*\)".*/\1/p' "$SRC/core/error.h")
+done < <(sed -n 's/.*X([A-Z]*, *-[0-9]*, *"\([a-z-]*\)".*/\1/p' "$SRC/core/error/error.h")
 missing=$(cat "$DL_TMP/words.missing" 2>/dev/null | tr '\n' ' ')
 dl_check "rheod-protocol(7): every error word is described (missing: ${missing:-none})" \
     test ! -s "$DL_TMP/words.missing"

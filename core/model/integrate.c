@@ -19,7 +19,7 @@
  *
  * The two particle loops are written once, inline, with the switches (rotation, predicted
  * velocities) as arguments that each caller fixes, so the compiler drops what a scene does
- * not need.  With threads (core/team.h) the whole step runs on the team, in fixed parts
+ * not need.  With threads (core/model/team.h) the whole step runs on the team, in fixed parts
  * (state.h: rh_part_slot) that the threads take in consecutive runs: the particle loops
  * over the parts' slots, the contact forces over the pairs the parts' slots own (each
  * part's forces on its own slots in place, on partners across its borders into a buffer
@@ -31,18 +31,13 @@
 #include <stdio.h>
 #include <time.h>
 
+#include "contact.h"
 #include "error.h"
+#include "integrate.h"
+#include "neighbor.h"
+#include "simd.h"
 #include "state.h"
 #include "team.h"
-
-/* The hot loops are built twice, for x86-64 and for AVX2 (without FMA: no contraction, so
- * the same operations round the same way), and the loader picks by the processor. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(RHEOD_NO_CLONES) && \
-    !defined(__SANITIZE_THREAD__) /* TSan runs no ifunc resolver */
-#define RH_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define RH_CLONES
-#endif
 
 static inline void kahan_add(double *sum, double *c, double v)
 {
@@ -51,18 +46,13 @@ static inline void kahan_add(double *sum, double *c, double v)
     *sum = t;
 }
 
-/* The loops are branch-free so that the compiler vectorises them (RH_SIMD: OpenMP's simd,
- * which also lets it split the sums and maxima into vector lanes; the lane count is fixed
- * when the program is built, so results stay bitwise reproducible; core/CMakeLists.txt
+/* The loops are branch-free so that the compiler vectorises them (RH_SIMD, simd.h:
+ * OpenMP's simd, which also lets it split the sums and maxima into vector lanes; the lane
+ * count is fixed when the program is built, so results stay bitwise reproducible;
+ * core/CMakeLists.txt
  * compiles this file with -fno-trapping-math, without which the selects would be branches:
  * it changes no result).  Rare events (a particle out of the box after the wrap: a runaway
  * or NaN) are detected from the sums and dealt with in a separate pass. */
-#ifdef _OPENMP
-#define RH_STR(x) #x
-#define RH_SIMD(clauses) _Pragma(RH_STR(omp simd clauses))
-#else
-#define RH_SIMD(clauses)
-#endif
 
 /* What the first loop finds: the largest squared non-affine displacement since the list
  * build, the largest squared displacement relative to the flow in this step (each
@@ -122,18 +112,7 @@ static long wrap(rh_sim *s)
     for (long i = 0; i < s->n; i++) {
         double xi = s->x[i], yi = s->y[i];
         if (xi >= 0.0 && xi < L && yi >= 0.0 && yi < L) continue;
-        if (yi >= L) {
-            yi -= L, xi -= off, s->vx[i] -= shift;
-        } else if (yi < 0.0) {
-            yi += L, xi += off, s->vx[i] += shift;
-            if (yi >= L) yi = nextafter(L, 0.0); /* -tiny + L rounded up to L */
-        }
-        /* after the shift |x| < 3L unless the particle moved more than L */
-        xi += xi < 0.0 ? L : 0.0;
-        xi += xi < 0.0 ? L : 0.0;
-        xi -= xi >= L ? L : 0.0;
-        xi -= xi >= L ? L : 0.0;
-        if (!(xi >= 0.0 && xi < L && yi >= 0.0 && yi < L)) {
+        if (!rh_le_wrap(L, off, shift, &xi, &yi, &s->vx[i])) {
             xi = fmod(fmod(xi, L) + L, L); /* runaway or NaN */
             yi = fmod(fmod(yi, L) + L, L);
             if (!(xi >= 0.0 && xi < L)) xi = 0.0;
@@ -366,10 +345,7 @@ int rh_integrate_step(rh_sim *s)
     /* the box at t+dt; lees=lammps keeps the offset of t for this step's wrap and forces
      * and advances it after them, as LAMMPS's fix deform does at end_of_step
      * (docs/validation.md, convention 1) */
-    double off = s->offset + gdot * dt * L;
-    if (off >= L) off -= L;
-    if (off < 0.0) off += L;
-    if (off >= L || off < 0.0) off = fmod(fmod(off, L) + L, L); /* huge rates only */
+    const double off = rh_le_offset_advance(L, s->offset, gdot * dt * L);
     const int lag = p->lees == RH_LEES_LAMMPS;
     if (!lag) s->offset = off;
     kahan_add(&s->strain, &s->strain_c, gdot * dt);
