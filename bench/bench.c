@@ -25,11 +25,11 @@
  *   rheod-bench dt [data=FILE] [gdot=1e-4] dts=0.005,0.01,... [warm_strain=W] [strain=S]
  *                  [threads=1] [param=value ...]
  *       for each dt, from the same configuration: a warm-up over the strain W, then
- *       <sigma_xy> and <p> over the strain S with blocking errors (core/analysis/measure.h), the wall
- *       time per unit strain, and the deviation from the first (smallest) dt with its
- *       combined error.  A dt at which the core reports RH_EUNSTABLE is shown as such with
- *       the core's reason; the sweep goes on with the next dt.  autoskin=1: the skin grows
- *       with the strain per step (auto_skin()), as one would choose it at a large dt.
+ *       <sigma_xy> and <p> over the strain S with blocking errors (core/analysis/measure.h), the
+ * wall time per unit strain, and the deviation from the first (smallest) dt with its combined
+ * error.  A dt at which the core reports RH_EUNSTABLE is shown as such with the core's reason; the
+ * sweep goes on with the next dt.  autoskin=1: the skin grows with the strain per step
+ * (auto_skin()), as one would choose it at a large dt.
  *
  *   rheod-bench skin [data=FILE] [gdot=1e-4] skins=0.05,0.1,... [steps=20000] [warm=2000]
  *       for each skin: the rate and the rebuilds of a speed run, and the cost of one
@@ -99,9 +99,17 @@ typedef struct {
 
 static int parse_opts(int argc, char **argv, opts_t *o, rh_params *p)
 {
-    *o = (opts_t){.gdot = 1e-4, .steps = 20000, .warm = 2000, .threads = 1, .segments = 10,
-                  .tile = 1, .warm_strain = 0.02, .strain = 0.1, .tol = 0.005,
-                  .dts = "0.005,0.01,0.02,0.05,0.1,0.2", .skins = "0.05,0.1,0.15,0.2,0.3"};
+    *o = (opts_t){.gdot = 1e-4,
+                  .steps = 20000,
+                  .warm = 2000,
+                  .threads = 1,
+                  .segments = 10,
+                  .tile = 1,
+                  .warm_strain = 0.02,
+                  .strain = 0.1,
+                  .tol = 0.005,
+                  .dts = "0.005,0.01,0.02,0.05,0.1,0.2",
+                  .skins = "0.05,0.1,0.15,0.2,0.3"};
     rh_params_default(p);
     p->n = 4900;
     for (int k = 0; k < argc; k++) {
@@ -110,26 +118,43 @@ static int parse_opts(int argc, char **argv, opts_t *o, rh_params *p)
         *eq = '\0';
         const char *key = argv[k], *val = eq + 1;
         char *end = NULL;
-#define DBL(name, field)                                                                       \
-    else if (strcmp(key, name) == 0)                                                           \
-    {                                                                                          \
-        o->field = strtod(val, &end);                                                          \
-        if (!*val || *end || !isfinite(o->field)) return -1;                                   \
+#define DBL(name, field)                                                                           \
+    else if (strcmp(key, name) == 0)                                                               \
+    {                                                                                              \
+        o->field = strtod(val, &end);                                                              \
+        if (!*val || *end || !isfinite(o->field)) return -1;                                       \
     }
-#define LNG(name, field)                                                                       \
-    else if (strcmp(key, name) == 0)                                                           \
-    {                                                                                          \
-        o->field = strtol(val, &end, 10);                                                      \
-        if (!*val || *end || o->field < 0) return -1;                                          \
+#define LNG(name, field)                                                                           \
+    else if (strcmp(key, name) == 0)                                                               \
+    {                                                                                              \
+        o->field = strtol(val, &end, 10);                                                          \
+        if (!*val || *end || o->field < 0) return -1;                                              \
     }
-        if (strcmp(key, "data") == 0) o->data = val;
-        else if (strcmp(key, "out") == 0) o->out = val;
-        else if (strcmp(key, "dts") == 0) o->dts = val;
-        else if (strcmp(key, "skins") == 0) o->skins = val;
-        DBL("gdot", gdot) DBL("strain", strain) DBL("lo", lo) DBL("hi", hi) DBL("tol", tol)
-        DBL("warm_strain", warm_strain) LNG("warm", warm) LNG("steps", steps) LNG("threads", threads) LNG("segments", segments) LNG("tile", tile)
-        LNG("autoskin", autoskin) LNG("profile", profile)
+        if (strcmp(key, "data") == 0)
+            o->data = val;
+        else if (strcmp(key, "out") == 0)
+            o->out = val;
+        else if (strcmp(key, "dts") == 0)
+            o->dts = val;
+        else if (strcmp(key, "skins") == 0)
+            o->skins = val;
+        // clang-format off: an else-if chain of macros, which clang-format 14 rewraps
+        // differently on every run
+        DBL("gdot", gdot)
+        DBL("strain", strain)
+        DBL("lo", lo)
+        DBL("hi", hi)
+        DBL("tol", tol)
+        DBL("warm_strain", warm_strain)
+        LNG("warm", warm)
+        LNG("steps", steps)
+        LNG("threads", threads)
+        LNG("segments", segments)
+        LNG("tile", tile)
+        LNG("autoskin", autoskin)
+        LNG("profile", profile)
         else if (rh_params_set(p, key, val, why, sizeof why) < 0)
+        // clang-format on
         {
             fprintf(stderr, "rheod-bench: %s\n", why);
             return -1;
@@ -220,7 +245,8 @@ static int cmd_prepare(const opts_t *o, rh_params p)
     int rc;
     if (!o->out) return usage(), 1;
     if ((rc = make_sample(o, p, &s)) < 0) return fail(rc, "prepare");
-    if ((rc = rh_lammps_write(s, o->out, why, sizeof why)) < 0) return rh_sim_free(s), fail(rc, "write");
+    if ((rc = rh_lammps_write(s, o->out, why, sizeof why)) < 0)
+        return rh_sim_free(s), fail(rc, "write");
     rh_view v;
     rh_sim_view(s, &v);
     printf("wrote %s n=%ld L=%.17g phi=%.17g\n", o->out, v.n, v.L, rh_sim_params(s)->phi);
@@ -241,7 +267,7 @@ static int run_steps(rh_sim *s, long k)
 static void print_profile(const rh_sim *s, double wall)
 {
     static const char *name[RH_NPHASE] = {"drift",      "wait_drift", "between", "force",
-                                         "wait_force", "kick",       "step"};
+                                          "wait_force", "kick",       "step"};
     rh_profile pf;
     rh_sim_profile_get(s, &pf);
     if (pf.steps <= 0) return;
@@ -252,7 +278,8 @@ static void print_profile(const rh_sim *s, double wall)
             if (k != RH_PH_STEP || t == 0) printf(" %s=%.2f", name[k], us * pf.t[t][k]);
         if (t == 0) {
             double in = 0;
-            for (int k = 0; k < RH_PH_STEP; k++) in += pf.t[0][k];
+            for (int k = 0; k < RH_PH_STEP; k++)
+                in += pf.t[0][k];
             /* hand-over to the team and back, and the observables; then the caller's loop */
             printf(" outside_phases=%.2f caller=%.2f", us * (pf.t[0][RH_PH_STEP] - in),
                    us * (wall - pf.t[0][RH_PH_STEP]));
@@ -382,8 +409,8 @@ static int cmd_dt(const opts_t *o, rh_params p)
            o->warm_strain, o->strain,
            o->autoskin ? ", skin sqrt(300 gdot dt), at least the default" : "");
     rh_sim_free(probe);
-    printf("# %-8s %12s %11s %11s %11s %11s %9s %9s %6s %s\n", "dt", "wall/strain", "sxy",
-           "err", "p", "err", "dsxy/sxy", "dp/p", "nsig", "reliable");
+    printf("# %-8s %12s %11s %11s %11s %11s %9s %9s %6s %s\n", "dt", "wall/strain", "sxy", "err",
+           "p", "err", "dsxy/sxy", "dp/p", "nsig", "reliable");
     for (char *tok = strtok(list, ","); tok; tok = strtok(NULL, ",")) {
         const double dt = strtod(tok, NULL);
         dtrun_t r;
@@ -397,8 +424,8 @@ static int cmd_dt(const opts_t *o, rh_params p)
         if (!have_ref) ref = r, have_ref = 1;
         const double ds = (r.sxy - ref.sxy) / ref.sxy, dp = (r.p - ref.p) / ref.p;
         const double es = hypot(r.sxy_err, ref.sxy_err), ep = hypot(r.p_err, ref.p_err);
-        const double nsig = fmax(es > 0 ? fabs(r.sxy - ref.sxy) / es : 0,
-                                 ep > 0 ? fabs(r.p - ref.p) / ep : 0);
+        const double nsig =
+            fmax(es > 0 ? fabs(r.sxy - ref.sxy) / es : 0, ep > 0 ? fabs(r.p - ref.p) / ep : 0);
         printf("%-10g %12.4g %11.5g %11.3g %11.5g %11.3g %9.2e %9.2e %6.2f %d"
                " dsxy_err=%.2e dp_err=%.2e\n",
                dt, r.wall_per_strain, r.sxy, r.sxy_err, r.p, r.p_err, ds, dp, nsig, r.reliable,
@@ -425,8 +452,8 @@ static int cmd_skin(const opts_t *o, rh_params p)
 {
     char list[512];
     snprintf(list, sizeof list, "%s", o->skins);
-    printf("# n=%ld phi=%g gdot=%g mu=%g dt=%g: %ld steps after %ld\n", p.n, p.phi, o->gdot,
-           p.mu, p.dt, o->steps, o->warm);
+    printf("# n=%ld phi=%g gdot=%g mu=%g dt=%g: %ld steps after %ld\n", p.n, p.phi, o->gdot, p.mu,
+           p.dt, o->steps, o->warm);
     printf("# %-6s %10s %9s %14s %12s %12s\n", "skin", "rate", "rebuilds", "rebuild/steps",
            "steps/build", "bytes/disk");
     for (char *tok = strtok(list, ","); tok; tok = strtok(NULL, ",")) {
@@ -449,9 +476,8 @@ static int cmd_skin(const opts_t *o, rh_params p)
             snprintf(why, sizeof why, "%s", rh_sim_trouble(s));
             return rh_sim_free(s), fail(rc, "step");
         }
-        printf("%-8g %10.4g %9ld %14.2f %12.0f %12.1f\n", q.skin,
-               (double)n * (double)o->steps / t, nb, (every - plain) / plain,
-               nb ? (double)o->steps / (double)nb : INFINITY,
+        printf("%-8g %10.4g %9ld %14.2f %12.0f %12.1f\n", q.skin, (double)n * (double)o->steps / t,
+               nb, (every - plain) / plain, nb ? (double)o->steps / (double)nb : INFINITY,
                (double)rh_sim_bytes(s) / (double)n);
         fflush(stdout);
         rh_sim_free(s);
@@ -473,7 +499,8 @@ static int cmd_stability(const opts_t *o, rh_params p)
         if (rc < 0) return fail(rc, "sample");
         rh_sim_set_threads(s, (int)o->threads);
         long k = 0;
-        for (; k < o->steps && rc == 0; k++) rc = rh_sim_step(s);
+        for (; k < o->steps && rc == 0; k++)
+            rc = rh_sim_step(s);
         printf("dt=%.6g: %s after %ld steps%s%s\n", mid, rc == 0 ? "stable" : "UNSTABLE", k,
                rc ? ": " : "", rc ? rh_sim_trouble(s) : "");
         fflush(stdout);
@@ -509,10 +536,12 @@ static void sync_lines(void *arg, int tid, int nth)
     double *buf = a[2], sum = 0.0;
     for (long i = 0; i < n; i++) {
         if (tid == 0)
-            for (int l = 0; l < lines; l++) buf[8 * l] += 1.0;
+            for (int l = 0; l < lines; l++)
+                buf[8 * l] += 1.0;
         rh_team_barrier(t);
         if (tid == 1)
-            for (int l = 0; l < lines; l++) sum += buf[8 * l];
+            for (int l = 0; l < lines; l++)
+                sum += buf[8 * l];
         rh_team_barrier(t);
     }
     if (tid == 1) buf[8 * RH_XLINES] = sum; /* a line of its own: the reads are kept */
@@ -539,7 +568,8 @@ static int cmd_sync(const opts_t *o)
             per[with] = (now(CLOCK_MONOTONIC) - t0) / (double)n;
         }
         const double t0 = now(CLOCK_MONOTONIC);
-        for (long i = 0; i < n; i++) rh_team_run(t, sync_nothing, NULL);
+        for (long i = 0; i < n; i++)
+            rh_team_run(t, sync_nothing, NULL);
         const double tr = (now(CLOCK_MONOTONIC) - t0) / (double)n;
         best_b = per[0] / 2 < best_b ? per[0] / 2 : best_b;
         best_l = per[1] < best_l ? per[1] : best_l;

@@ -6,8 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "error.h"
 #include "conn.h"
+#include "error.h"
 #include "parse.h"
 
 /* A table bigger than this is refused rather than allocated: a corrupt rows= must not make

@@ -22,8 +22,8 @@ int rhd_cmd_get_hist(rhd_call *c)
         else if (rh_series_lookup(a) >= 0)
             series = rh_series_lookup(a);
         else {
-            snprintf(c->why, sizeof c->why, "'%.40s' is neither a series (sxy, p, rate) nor lin|log",
-                     a);
+            snprintf(c->why, sizeof c->why,
+                     "'%.40s' is neither a series (sxy, p, rate) nor lin|log", a);
             return RH_EINVAL;
         }
     }
@@ -86,7 +86,7 @@ int rhd_cmd_get_hist(rhd_call *c)
     rc = rhd_ok_end(c);
     for (int k = 0; k < h.nbins && rc == 0; k++) {
         double row[6] = {h.edges[k], h.edges[k + 1], h.centres[k],
-                         h.count[k], h.density[k], h.err[k]};
+                         h.count[k], h.density[k],   h.err[k]};
         rc = proto_table_row(o, row, 6);
     }
     rh_hist_free(&h);
@@ -190,9 +190,10 @@ int rhd_cmd_get_corr(rhd_call *c)
         proto_kv_double(o, "B", f.B);
         proto_kv_double(o, "chi2_dof", f.chi2_dof);
     } else {
-        proto_kv_str(o, "fit_why", frc == RH_ERANGE       ? "too_few_points"
-                                   : frc == RH_EUNSTABLE ? "no_convergence"
-                                                         : "error");
+        proto_kv_str(o, "fit_why",
+                     frc == RH_ERANGE      ? "too_few_points"
+                     : frc == RH_EUNSTABLE ? "no_convergence"
+                                           : "error");
     }
     proto_kv_long(o, "min", f.has_min);
     if (f.has_min) {

@@ -131,8 +131,7 @@ static int quota_check(rhd_call *c, long long need, const char *what)
 }
 
 /* Ends the recording; `cause` goes into `event record-stopped` (NULL: no event). */
-static int stop_recording(rhd_engine *e, const char *cause, char *why, size_t whylen,
-                          long *in_file)
+static int stop_recording(rhd_engine *e, const char *cause, char *why, size_t whylen, long *in_file)
 {
     if (!files.rec) return 0;
     long samples = 0; /* in the file: after a failed write, fewer than were kept */
@@ -503,8 +502,8 @@ int rhd_cmd_export_lammps(rhd_call *c)
     }
     if ((rc = rh_lammps_write(c->e->sim, path, c->why, sizeof c->why)) < 0)
         return unpath(c, rc, path, name);
-    if (input && (rc = rh_lammps_write_input(c->e->sim, ipath, rel, differs, sizeof differs,
-                                             c->why, sizeof c->why)) < 0)
+    if (input && (rc = rh_lammps_write_input(c->e->sim, ipath, rel, differs, sizeof differs, c->why,
+                                             sizeof c->why)) < 0)
         return unpath(c, rc, ipath, input);
     if (files.rec) files.rec_others = data_usage(c->e, files.rec_path);
     /* the tangential springs do not fit a data file: said in the reply, every time */

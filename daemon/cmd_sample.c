@@ -47,8 +47,8 @@ static int set_params(rhd_call *c, int n0, const char *const *keys0, const char 
 {
     rhd_engine *e = c->e;
     rh_params np = *rh_sim_params(e->sim);
-    /* `preset=NAME` stands for its keys (core/model/include/params.h), each set with its own rules and in
-     * its place: keys after it override the preset's, keys before it are overridden */
+    /* `preset=NAME` stands for its keys (core/model/include/params.h), each set with its own rules
+     * and in its place: keys after it override the preset's, keys before it are overridden */
     enum { MAXK = PROTO_MAX_WORDS + 16 };
     const char *keys[MAXK], *vals[MAXK];
     char pvals[16][64];
@@ -59,7 +59,8 @@ static int set_params(rhd_call *c, int n0, const char *const *keys0, const char 
         if (strcmp(keys0[i], "preset") == 0) {
             int q = 0;
             preset = i;
-            for (const char *const *k = rh_params_preset_keys(); *k && q < 16 && n < MAXK; k++, q++) {
+            for (const char *const *k = rh_params_preset_keys(); *k && q < 16 && n < MAXK;
+                 k++, q++) {
                 rh_params_get(&np, rh_params_find(*k), pvals[q], sizeof pvals[q]);
                 if (rh_params_find(*k)->scope == RH_PARAM_PREPARE) prep = 1;
                 keys[n] = *k, vals[n++] = pvals[q];
@@ -97,7 +98,8 @@ static int set_params(rhd_call *c, int n0, const char *const *keys0, const char 
             proto_kv_str(c->out, "preset", rh_params_preset_of(now));
             for (const char *const *k = rh_params_preset_keys(); *k; k++) {
                 int named = 0; /* given by name too: printed in that place */
-                for (int j = 0; j < n0; j++) named |= strcmp(keys0[j], *k) == 0;
+                for (int j = 0; j < n0; j++)
+                    named |= strcmp(keys0[j], *k) == 0;
                 if (named) continue;
                 char val[64];
                 rh_params_get(now, rh_params_find(*k), val, sizeof val);
@@ -259,7 +261,7 @@ int rhd_status_write(rhd_engine *e, proto_out *o, const char *busy, long queued_
     proto_kv_long(o, "stalled", stalled);
     proto_kv_long(o, "waiters", waiters);
     proto_kv_long(o, "threads", e->threads);
-    rhd_files_status(e, o); /* record= record_samples= */
+    rhd_files_status(e, o);  /* record= record_samples= */
     rhd_stress_status(e, o); /* target motor sxy_f, under stress control only */
     proto_kv_str(o, "busy", busy);
     /* how long this command waited for the simulation thread (held behind a wait: longer) */

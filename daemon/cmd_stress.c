@@ -1,7 +1,8 @@
 /* Stress-controlled rheometry (set-stress, ramp-stress), oscillatory shear (oscillate,
  * get-moduli) and switching events (set-switch, get-switches), with the engine's hooks:
  * after each step the motor's state changes and the switches become events.  The motor and
- * the oscillation live in core/model/include/control.h, the switching detector in core/analysis/switch.h. */
+ * the oscillation live in core/model/include/control.h, the switching detector in
+ * core/analysis/switch.h. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -12,12 +13,10 @@
 
 #define MAX_STRESS 1e6
 
-
 static int is_stress(int kind)
 {
     return kind == RH_PROG_STRESS || kind == RH_PROG_STRESS_RAMP;
 }
-
 
 /* The motor's settings: those of the motor running now (a new target keeps the motor
  * going), else the defaults; then tau=, gamma=, max= of the request.  The filtered stress

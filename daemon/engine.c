@@ -18,7 +18,8 @@
 #include "streams.h"
 
 /* Samples kept per series for the block-averaging errors of core/analysis/measure.h. */
-/* entries of each statistics series (core/analysis/measure.h): 3 series x 16 bytes x 2^18 = 12 MiB */
+/* entries of each statistics series (core/analysis/measure.h): 3 series x 16 bytes x 2^18 = 12 MiB
+ */
 #define RHD_SERIES_CAP (1L << 18)
 
 int rhd_engine_init(rhd_engine *e, rhd_queues *q, const rhd_config *cfg, char *why, size_t whylen)

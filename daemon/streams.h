@@ -17,7 +17,7 @@
 
 typedef struct rhd_stream {
     const char *name;
-    void (*take)(const rhd_engine *e, double *v);  /* simulation thread */
+    void (*take)(const rhd_engine *e, double *v); /* simulation thread */
     int (*format)(const double *v, proto_out *o); /* loop thread; 0, or RH_ENOMEM */
 } rhd_stream;
 

@@ -70,7 +70,8 @@ static void run(double mu, int arm, int veval, double dt, budget *b)
         exit(2);
     }
     int rc = 0;
-    for (int k = 0; k < 5000 && rc == 0; k++) rc = rh_sim_step(s);
+    for (int k = 0; k < 5000 && rc == 0; k++)
+        rc = rh_sim_step(s);
     char v[64];
     snprintf(v, sizeof v, "%.17g", dt);
     if (rc < 0 || rh_sim_set_param(s, "dt", v, why, sizeof why) < 0 || rh_sim_step(s) < 0) {
@@ -117,8 +118,8 @@ static double order_fit(const double *dt, const double *err, int n)
 static const double DTS[3] = {0.02, 0.01, 0.005};
 
 /* runs the three dt; returns the order of (residual - the arm channel if with_arm) */
-static double series(const char *label, double mu, int arm, int veval, int with_arm,
-                     budget out[3], double err[3])
+static double series(const char *label, double mu, int arm, int veval, int with_arm, budget out[3],
+                     double err[3])
 {
     for (int k = 0; k < 3; k++) {
         run(mu, arm, veval, DTS[k], &out[k]);
@@ -193,8 +194,8 @@ static void frictionless(void)
     CHECK(nz == 0 && ns == 0 && b[0].fric == 0.0, "mu=0: diss_fric and nslide exactly 0 at "
                                                   "every step");
     CHECK(fabs(err[1]) < 2e-5 * b[1].gross && ord > 1.8 && ord < 2.3,
-          "budget, mu=0, predict: residual %.2e of %.3e at dt=0.01, order %.2f (want 2)",
-          err[1], b[1].gross, ord);
+          "budget, mu=0, predict: residual %.2e of %.3e at dt=0.01, order %.2f (want 2)", err[1],
+          b[1].gross, ord);
 }
 
 static const tu_case cases[] = {TU_CASE(radius_predict),  TU_CASE(radius_half),

@@ -624,7 +624,8 @@ static void bad_files(void)
         default: { /* a slot with two partners: the second becomes the first's (5), or
                     * the slot itself (6) */
             long i = 0;
-            while (i < fz->n && fz->nl.start[i + 1] - fz->nl.start[i] < 2) i++;
+            while (i < fz->n && fz->nl.start[i + 1] - fz->nl.start[i] < 2)
+                i++;
             if (i == fz->n) break;
             const long p0 = fz->nl.start[i];
             fz->nl.nbr[p0 + 1] = forgeries[k].kind == 5 ? fz->nl.nbr[p0] : (int32_t)i;

@@ -129,7 +129,8 @@ static void test_energy(void)
           worst, drift, frac);
     const double dts[3] = {0.02, 0.01, 0.005};
     double err[3];
-    for (int k = 0; k < 3; k++) err[k] = energy_run(dts[k], lround(50.0 / dts[k]), &drift, &frac);
+    for (int k = 0; k < 3; k++)
+        err[k] = energy_run(dts[k], lround(50.0 / dts[k]), &drift, &frac);
     double o1 = log2(err[0] / err[1]), o2 = log2(err[1] / err[2]);
     CHECK(o1 > 1.8 && o1 < 2.3 && o2 > 1.8 && o2 < 2.3,
           "energy error over t=50: %.2e, %.2e, %.2e at dt=0.02/0.01/0.005: orders %.2f, %.2f "
@@ -265,14 +266,16 @@ static void run_snap(long seed, snap *out)
     prepare(s);
     char why[128];
     rh_sim_set_rate(s, 0.01, why, sizeof why);
-    for (int k = 0; k < 3000; k++) step(s);
+    for (int k = 0; k < 3000; k++)
+        step(s);
     long n = s->n, np = s->nl.npairs;
     out->obs = *rh_sim_obs(s);
     out->n = n, out->npairs = np;
     out->buf = malloc((size_t)(5 * n + 2 * np) * sizeof(double));
     out->tag = malloc((size_t)n * sizeof(long));
     const double *arr[5] = {s->x, s->y, s->vx, s->vy, s->w};
-    for (int a = 0; a < 5; a++) memcpy(out->buf + a * n, arr[a], (size_t)n * sizeof(double));
+    for (int a = 0; a < 5; a++)
+        memcpy(out->buf + a * n, arr[a], (size_t)n * sizeof(double));
     memcpy(out->buf + 5 * n, s->nl.hx, (size_t)np * sizeof(double));
     memcpy(out->buf + 5 * n + np, s->nl.hy, (size_t)np * sizeof(double));
     memcpy(out->tag, s->tag, (size_t)n * sizeof(long));
@@ -281,8 +284,7 @@ static void run_snap(long seed, snap *out)
 
 static int snap_same(const snap *a, const snap *b)
 {
-    return a->n == b->n && a->npairs == b->npairs &&
-           memcmp(&a->obs, &b->obs, sizeof a->obs) == 0 &&
+    return a->n == b->n && a->npairs == b->npairs && memcmp(&a->obs, &b->obs, sizeof a->obs) == 0 &&
            memcmp(a->tag, b->tag, (size_t)a->n * sizeof(long)) == 0 &&
            memcmp(a->buf, b->buf, (size_t)(5 * a->n + 2 * a->npairs) * sizeof(double)) == 0;
 }

@@ -96,7 +96,7 @@ static void collide(const rh_params *p0, double dt, double phase, double *e, dou
     p.dt = dt;
     rh_sim *s = new_sim(&p);
     const double m1 = M_PI * R1 * R1, m2 = M_PI * R2 * R2; /* disc masses, rho = 1 */
-    const double g0 = V0 * (10.0 + phase) * dt;          /* initial gap */
+    const double g0 = V0 * (10.0 + phase) * dt;            /* initial gap */
     double x[2] = {0.5 * LBOX - 0.5 * (R1 + R2 + g0), 0.5 * LBOX + 0.5 * (R1 + R2 + g0)};
     double y[2] = {0.5 * LBOX, 0.5 * LBOX}, rad[2] = {R1, R2};
     double vx[2] = {V0 * m2 / (m1 + m2), -V0 * m1 / (m1 + m2)}, vy[2] = {0, 0};
@@ -248,7 +248,8 @@ static void pair_run(int veval, double dt, int variant, double out[6])
         rh_contact_forces(s); /* zero velocities: no increment */
     }
     long nst = lround(0.8 / dt);
-    for (long i = 0; i < nst; i++) step(s);
+    for (long i = 0; i < nst; i++)
+        step(s);
     long a = slot_of(s, 0), b = slot_of(s, 1);
     out[0] = s->x[a], out[1] = s->y[a], out[2] = s->x[b], out[3] = s->y[b];
     out[4] = s->w[a], out[5] = s->w[b];
@@ -267,7 +268,8 @@ static void test_pair_order(void)
                 pair_run(ve, dt, variant, o);
                 if (k > 0) {
                     double d = 0;
-                    for (int q = 0; q < 6; q++) d += fabs(o[q] - prev[q]);
+                    for (int q = 0; q < 6; q++)
+                        d += fabs(o[q] - prev[q]);
                     dts[n] = dt, dif[n] = d, n++;
                 }
                 memcpy(prev, o, sizeof o);
@@ -275,7 +277,8 @@ static void test_pair_order(void)
             double ord = order_fit(dts + 2, dif + 2, n - 2);
             printf("     sticking pair (%s, %s): |x_dt - x_dt/2| =", ve_name[ve],
                    variant ? "preset spring" : "initial slip");
-            for (int k = 0; k < n; k++) printf(" %.2e", dif[k]);
+            for (int k = 0; k < n; k++)
+                printf(" %.2e", dif[k]);
             printf("\n");
             if (ve == RH_VEVAL_PREDICT)
                 CHECK(ord > 1.9 && ord < 2.1,
@@ -382,23 +385,22 @@ static void test_sliding(void)
                 const double rel = (D - Fc * slip) / (Fc * slip);
                 if (ve == 0) err_rel[h] = rel;
                 char tag[64];
-                snprintf(tag, sizeof tag, "sliding (arm=%s, %s, dt=%g)", arm_name[arm],
-                         ve_name[ve], dt);
+                snprintf(tag, sizeof tag, "sliding (arm=%s, %s, dt=%g)", arm_name[arm], ve_name[ve],
+                         dt);
                 CHECK(worst_ft < 1e-14 && worst_fn < 1e-14 && nstick > 50 && nslide > 100 &&
                           bad_flag == 0,
                       "%s: F_t = -k_t u t while below mu F_n, then -mu F_n (max dev %.1e); F_n "
                       "= k_n delta (%.1e); %ld sticking, %ld sliding steps flagged right",
                       tag, worst_ft, worst_fn, nstick, nslide);
-                CHECK(worst_tq < 1e-15,
-                      "%s: torques = -a (n x F_t) with a = %s (max dev %.1e)", tag,
-                      arm == RH_ARM_CONTACT ? "R - delta/2" : "R", worst_tq);
+                CHECK(worst_tq < 1e-15, "%s: torques = -a (n x F_t) with a = %s (max dev %.1e)",
+                      tag, arm == RH_ARM_CONTACT ? "R - delta/2" : "R", worst_tq);
                 CHECK(fabs(D - (W - U_end)) < 1e-14 * W,
                       "%s: sum diss_fric dt = work against the tangential force - the spring's "
                       "final energy, exactly (%.1e of %.3e)",
                       tag, D - (W - U_end), W);
                 CHECK(fabs(rel) < 2e-5 * (dt / 0.01) * (dt / 0.01),
-                      "%s: frictional dissipation = mu F_n x slip distance to %.1e (relative)",
-                      tag, rel);
+                      "%s: frictional dissipation = mu F_n x slip distance to %.1e (relative)", tag,
+                      rel);
                 free(rec);
             }
     printf("     sliding: dissipation error %.2e (dt=0.01), %.2e (dt=0.005): order %.2f (the old "
@@ -413,11 +415,13 @@ static void test_sliding(void)
         slide_run(RH_ARM_CONTACT, RH_VEVAL_PREDICT, dt, 1000.0, zero, zero, wv, 40, rec);
         double worst = 0;
         for (long k = 0; k < 40; k++) {
-            double slip = -(wv[0] * (R1 - 0.5 * DEL) + wv[1] * (R2 - 0.5 * DEL)) * (double)(k + 1) * dt;
+            double slip =
+                -(wv[0] * (R1 - 0.5 * DEL) + wv[1] * (R2 - 0.5 * DEL)) * (double)(k + 1) * dt;
             worst = fmax(worst, fabs(rec[k].fy - (-kt * slip)));
         }
-        CHECK(worst < 1e-15, "spin-driven slip: F_t = -k_t (w0 a0 + w1 a1) t (n x e_z) (max dev "
-                             "%.1e)",
+        CHECK(worst < 1e-15,
+              "spin-driven slip: F_t = -k_t (w0 a0 + w1 a1) t (n x e_z) (max dev "
+              "%.1e)",
               worst);
     }
 }
@@ -459,12 +463,12 @@ static void test_spring_rotation(void)
         worst_dir = fmax(worst_dir, hypot(hx - ex, hy - ey) / len);
         /* force on i: k_n delta n - k_t xi */
         double fn = p.kn * (R1 + R2 - nr);
-        worst_f = fmax(worst_f, hypot(s->fx[i] - (fn * nx - p.kt * hx),
-                                      s->fy[i] - (fn * ny - p.kt * hy)));
+        worst_f = fmax(worst_f,
+                       hypot(s->fx[i] - (fn * nx - p.kt * hx), s->fy[i] - (fn * ny - p.kt * hy)));
     }
     CHECK(worst_len < 1e-14 && worst_n < 1e-14,
-          "rigid rotation of a pair by 14 x 0.15 rad: |xi| kept (%.1e), xi.n = 0 (%.1e)",
-          worst_len, worst_n);
+          "rigid rotation of a pair by 14 x 0.15 rad: |xi| kept (%.1e), xi.n = 0 (%.1e)", worst_len,
+          worst_n);
     CHECK(worst_dir < 1e-13 && worst_f < 1e-15,
           "rigid rotation: xi turns with the pair (%.1e), F = k_n delta n - k_t xi (%.1e)",
           worst_dir, worst_f);
@@ -511,9 +515,10 @@ static void test_spring_projection(void)
         worst_diss = fmax(worst_diss, fabs(rh_sim_obs(s)->diss_fric * p.dt - lost) / lost);
         prev = want;
     }
-    CHECK(worst_len < 1e-14 && worst_n < 1e-14 && worst_dir < 1e-13,
-          "spring=project: |xi| = len cos(0.15)^m (%.1e), xi.n = 0 (%.1e), along the tangent (%.1e)",
-          worst_len, worst_n, worst_dir);
+    CHECK(
+        worst_len < 1e-14 && worst_n < 1e-14 && worst_dir < 1e-13,
+        "spring=project: |xi| = len cos(0.15)^m (%.1e), xi.n = 0 (%.1e), along the tangent (%.1e)",
+        worst_len, worst_n, worst_dir);
     CHECK(worst_diss < 1e-9, "spring=project: the energy projected away is dissipation (%.1e)",
           worst_diss);
     rh_sim_free(s);
@@ -541,7 +546,8 @@ static void test_mu0(void)
         fric += fabs(o->diss_fric);
         nslide += o->nslide;
         ncont += o->ncontact;
-        for (long q = 0; q < 2; q++) tqmax = fmax(tqmax, fabs(s->tq[q]));
+        for (long q = 0; q < 2; q++)
+            tqmax = fmax(tqmax, fabs(s->tq[q]));
         double dx = s->x[0] - s->x[1], dy = s->y[0] - s->y[1];
         double f = hypot(s->fx[0], s->fy[0]);
         double cross = fabs(s->fx[0] * dy - s->fy[0] * dx);

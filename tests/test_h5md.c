@@ -6,12 +6,12 @@
 
 #include <errno.h>
 #include <math.h>
+#include <pwd.h>
 #include <signal.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <pwd.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -236,8 +236,9 @@ static void layout_box_species(hid_t f, long T)
         if (!(e[0] > 0 && e[1] == 0 && e[2] == off[t] && e[3] == e[0])) tilt = 0;
         if (t > 0 && off[t] != off[0]) moved = 1;
     }
-    CHECK(tilt && moved, "box/edges/value[t] = [[L, 0], [offset(t), L]] in all %ld frames, "
-                         "the tilt moving with the shear (%.6g .. %.6g)",
+    CHECK(tilt && moved,
+          "box/edges/value[t] = [[L, 0], [offset(t), L]] in all %ld frames, "
+          "the tilt moving with the shear (%.6g .. %.6g)",
           T, off[0], off[T - 1]);
     free(edges), free(off);
 
@@ -265,8 +266,9 @@ static void layout_box_species(hid_t f, long T)
             if (dx > jump) jump = dx;
             if (dy > jump) jump = dy;
         }
-    CHECK(jump < 0.5, "unwrapped positions (position + image . edges) move at most %.3g d "
-                      "between frames",
+    CHECK(jump < 0.5,
+          "unwrapped positions (position + image . edges) move at most %.3g d "
+          "between frames",
           jump);
     free(pos), free(ed), free(img);
 
@@ -276,9 +278,12 @@ static void layout_box_species(hid_t f, long T)
                      read_all(f, "particles/all/species", H5T_NATIVE_INT, sp) == 0;
     int small = 0, large = 0;
     for (long i = 0; sok && i < N; i++) {
-        if (sp[i] == 0 && rad[i] == 0.5) small++;
-        else if (sp[i] == 1 && rad[i] == 0.7) large++;
-        else sok = 0;
+        if (sp[i] == 0 && rad[i] == 0.5)
+            small++;
+        else if (sp[i] == 1 && rad[i] == 0.7)
+            large++;
+        else
+            sok = 0;
     }
     CHECK(sok && small > 0 && large > 0 && small + large == N,
           "particles/all/species: 0 for the %d small disks, 1 for the %d large", small, large);
@@ -290,9 +295,8 @@ static void layout_box_species(hid_t f, long T)
           "unit and author attributes are scalar fixed-length ASCII strings (H5MD 1.1)");
     char u[64] = "";
     int uok = 1;
-    static const char *const want[][2] = {{"dt", "tau"},       {"zeta", "k_n tau"},
-                                          {"gn", "k_n tau"},   {"gt", "k_n tau"},
-                                          {"inertia", "1"},    {"r_small", "d"},
+    static const char *const want[][2] = {{"dt", "tau"},     {"zeta", "k_n tau"}, {"gn", "k_n tau"},
+                                          {"gt", "k_n tau"}, {"inertia", "1"},    {"r_small", "d"},
                                           {"density", "rho"}};
     for (size_t k = 0; k < sizeof want / sizeof *want; k++) {
         char path[64];
@@ -319,8 +323,10 @@ static void author_fallback(void)
     rh_h5md *r;
     int rc = rh_h5md_open(&r, path, s, &o, why, sizeof why);
     if (rc == 0) rc = rh_h5md_close(r, why, sizeof why);
-    if (saved) setenv("USER", saved, 1);
-    else unsetenv("USER");
+    if (saved)
+        setenv("USER", saved, 1);
+    else
+        unsetenv("USER");
     free(saved);
     struct passwd *pw = getpwuid(getuid());
     const char *want = pw && pw->pw_name && *pw->pw_name ? pw->pw_name : "unknown";
@@ -604,8 +610,7 @@ static void layout(void)
     if (rc == 0) rh_h5md_append(r2, s);
     long pend = rc == 0 ? rh_h5md_samples(r2) - rh_h5md_written(r2) : -1;
     int frc = rc == 0 ? rh_h5md_flush(r2) : -1;
-    CHECK(rc == 0 && before == 0 && after == 4 && pend == 1 && frc == 0 &&
-              rh_h5md_written(r2) == 5,
+    CHECK(rc == 0 && before == 0 && after == 4 && pend == 1 && frc == 0 && rh_h5md_written(r2) == 5,
           "flush_seconds=1: a batch once the time passed (%ld then %ld), rh_h5md_flush "
           "writes the rest",
           before, after);
@@ -842,8 +847,7 @@ static void recovery(void)
     ref_free(&rf);
 }
 
-static const tu_case cases[] = {TU_CASE(layout), TU_CASE(author_fallback), TU_CASE(recovery),
-                                {0}};
+static const tu_case cases[] = {TU_CASE(layout), TU_CASE(author_fallback), TU_CASE(recovery), {0}};
 
 int main(int argc, char **argv)
 {

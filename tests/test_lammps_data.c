@@ -81,7 +81,8 @@ static void snap(const rh_sim *s, snap_t *o)
     rh_sim_view(s, &v);
     o->n = v.n, o->L = v.L, o->offset = v.offset;
     double **a[] = {&o->x, &o->y, &o->vx, &o->vy, &o->w, &o->rad};
-    for (int k = 0; k < 6; k++) *a[k] = calloc((size_t)v.n, sizeof(double));
+    for (int k = 0; k < 6; k++)
+        *a[k] = calloc((size_t)v.n, sizeof(double));
     for (long i = 0; i < v.n; i++) {
         long t = v.tag[i];
         if (t < 0 || t >= v.n) continue;
@@ -188,14 +189,16 @@ static void test_round_trip(void)
     /* a wrong atom count and wrong masses are refused, with what to do */
     rh_sim *c = new_sim(NTEST / 2, NULL);
     rc = rh_lammps_read(c, path_of("a.data"), why, sizeof why);
-    CHECK(rc == RH_EINVAL && strstr(why, "holds 200 atoms"), "atom count mismatch: RH_EINVAL, 'holds 200 atoms'");
+    CHECK(rc == RH_EINVAL && strstr(why, "holds 200 atoms"),
+          "atom count mismatch: RH_EINVAL, 'holds 200 atoms'");
     long nat = 0;
     CHECK(rh_lammps_atoms(path_of("a.data"), &nat, why, sizeof why) == 0 && nat == NTEST,
           "rh_lammps_atoms: N from the header");
     rh_sim_free(c);
     c = new_sim(NTEST, "sphere");
     rc = rh_lammps_read(c, path_of("a.data"), why, sizeof why);
-    CHECK(rc == RH_EINVAL && strstr(why, "mass=disc"), "disc masses into a mass=sphere sample: refused, hint mass=disc");
+    CHECK(rc == RH_EINVAL && strstr(why, "mass=disc"),
+          "disc masses into a mass=sphere sample: refused, hint mass=disc");
     rh_sim_free(c);
 
     /* sphere masses round-trip too (density column = rho) */
@@ -210,7 +213,8 @@ static void test_round_trip(void)
 
     /* a sheared sample: the tilt is the offset mapped into [-L/2, L/2), the reader refuses */
     rh_sim_set_rate(a, 0.05, why, sizeof why);
-    for (int k = 0; k < 200; k++) rh_sim_step(a);
+    for (int k = 0; k < 200; k++)
+        rh_sim_step(a);
     rh_view v;
     rh_sim_view(a, &v);
     rc = rh_lammps_write(a, path_of("t.data"), why, sizeof why);
@@ -219,7 +223,8 @@ static void test_round_trip(void)
     const char *tl = fa ? strstr(fa, " 0 0 xy xz yz") : NULL;
     if (tl) {
         const char *b0 = tl;
-        while (b0 > fa && b0[-1] != '\n') b0--;
+        while (b0 > fa && b0[-1] != '\n')
+            b0--;
         xy = strtod(b0, NULL);
     }
     double want = v.offset >= 0.5 * v.L ? v.offset - v.L : v.offset;
@@ -249,13 +254,15 @@ static void test_round_trip(void)
     rc = rh_lammps_read(c, path_of("t.data"), why, sizeof why);
     rh_view cv;
     rh_sim_view(c, &cv);
-    CHECK(rc == 0 && fabs(cv.offset - v.offset) <= 1e-12 * v.L && cv.offset >= 0 && cv.offset < cv.L,
+    CHECK(rc == 0 && fabs(cv.offset - v.offset) <= 1e-12 * v.L && cv.offset >= 0 &&
+              cv.offset < cv.L,
           "a tilted box is read: the offset is the tilt, back in [0, L)");
     rh_sim_free(c);
 
     /* an unprepared sample has nothing to write; an unwritable path is an I/O error */
     c = new_sim(NTEST, NULL);
-    CHECK(rh_lammps_write(c, path_of("u.data"), why, sizeof why) == RH_ESTATE, "write of an unprepared sample: RH_ESTATE");
+    CHECK(rh_lammps_write(c, path_of("u.data"), why, sizeof why) == RH_ESTATE,
+          "write of an unprepared sample: RH_ESTATE");
     CHECK(rh_lammps_write(a, "/nonexistent-dir/x.data", why, sizeof why) == RH_EIO && why[0],
           "write into a missing folder: RH_EIO with a message");
     rh_sim_free(c);
@@ -317,14 +324,16 @@ static void test_refusals(void)
         {"2 atom types", "2 atom types\n2 atom types", "a header line twice", RH_EINVAL},
         {"2 atom types", "2 atom types\n3 bonds", "molecular topology", RH_EINVAL},
         {"2 atom types", "2 atom types\n0 bonds", "0 bonds (accepted)", 0},
-        {"2 atom types", "2 atom types\n1 extra bond per atom", "an unknown header line", RH_EINVAL},
+        {"2 atom types", "2 atom types\n1 extra bond per atom", "an unknown header line",
+         RH_EINVAL},
         {"Atoms # sphere", "Atoms # atomic", "another atom style", RH_EINVAL},
         {"Atoms # sphere", "Atoms", "Atoms without a style comment (accepted)", 0},
         {"-0.5 0.5 zlo zhi", "0.5 1.5 zlo zhi", "a z slab that misses z = 0", RH_EINVAL},
         {"-0.5 0.5 zlo zhi", "", "no z bounds", RH_EINVAL},
         {" 0 0 xy xz yz", " 0.25 0 xy xz yz", "an xz tilt", RH_EINVAL},
         {"0 0 0 xy xz yz", "1.5 0 0 xy xz yz", "an xy tilt (a sheared box, read)", 0},
-        {"0 0 0 xy xz yz", "-1e5 0 0 xy xz yz", "an xy tilt of thousands of box lengths", RH_EINVAL},
+        {"0 0 0 xy xz yz", "-1e5 0 0 xy xz yz", "an xy tilt of thousands of box lengths",
+         RH_EINVAL},
         {"0 0 0 xy xz yz", "0 0 1 xy xz yz", "a yz tilt", RH_EINVAL},
         {"200 atoms", "200000000 atoms", "more atoms than the file can hold", RH_EIO},
         {"0 0 0 xy xz yz", "", "no tilt line (orthogonal box, accepted)", 0},
@@ -344,8 +353,10 @@ static void test_refusals(void)
         {" 0\n2 2 ", " 0 0 0 0\n2 2 ", "image flags (accepted, ignored)", 0},
         {" 0\n2 2 ", " 0.5\n2 2 ", "z not 0", RH_EINVAL},
         {"\n1 1 1 1.5 ", "\n1 1 4 0.375 ", "a radius beyond r_large (range)", RH_ERANGE},
-        {"\nVelocities\n\n1 ", "\nVelocities\n\n1 0 ", "a Velocities line with 8 columns", RH_EINVAL},
-        {"\nVelocities\n", "\nVelocities\n\n1 0 0 0.5 0 0 0\n", "vz not 0 / an extra line", RH_EINVAL},
+        {"\nVelocities\n\n1 ", "\nVelocities\n\n1 0 ", "a Velocities line with 8 columns",
+         RH_EINVAL},
+        {"\nVelocities\n", "\nVelocities\n\n1 0 0 0.5 0 0 0\n", "vz not 0 / an extra line",
+         RH_EINVAL},
         {"\nVelocities\n", "\nVelocity\n", "a misspelt section", RH_EINVAL},
         {"\nVelocities\n", "\nBonds\n", "a Bonds section", RH_EINVAL},
         {"\nVelocities\n", "\nAtoms # sphere\n", "a second Atoms section", RH_EINVAL},
@@ -389,7 +400,8 @@ static void test_refusals(void)
         const char *yl = t ? strstr(t, " ylo yhi") : NULL;
         if (yl) {
             char *b0 = (char *)yl;
-            while (b0 > t && b0[-1] != '\n') b0--;
+            while (b0 > t && b0[-1] != '\n')
+                b0--;
             char line[128];
             double lo, hi;
             sscanf(b0, "%lf %lf", &lo, &hi);
@@ -411,7 +423,8 @@ static void test_refusals(void)
         "title\n\n200 atoms\n",
         "title\n\n200 atoms\n2 atom types\n0 1 xlo xhi\n0 1 ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms\n\n",
         "title\n\nAtoms\n\n1 1 1 1.5 0 0 0\n",
-        "title\n\n200 atoms\n2 atom types\n0 20 xlo xhi\n0 20 ylo yhi\n-0.5 0.5 zlo zhi\n\nVelocities\n\n",
+        "title\n\n200 atoms\n2 atom types\n0 20 xlo xhi\n0 20 ylo yhi\n-0.5 0.5 zlo "
+        "zhi\n\nVelocities\n\n",
         "title\n\n-200 atoms\n",
         "title\n\n99999999999999999999999 atoms\n",
         "title\n\n200 atoms\n2 atom types\n1 0 xlo xhi\n",
@@ -459,7 +472,8 @@ static void test_refusals(void)
         rh_sim_prepare(s, why, sizeof why);
     }
     /* files that do not exist or are folders */
-    CHECK(rh_lammps_read(s, path_of("missing.data"), why, sizeof why) == RH_EIO && strstr(why, "cannot open"),
+    CHECK(rh_lammps_read(s, path_of("missing.data"), why, sizeof why) == RH_EIO &&
+              strstr(why, "cannot open"),
           "a missing file: RH_EIO");
     CHECK(rh_lammps_read(s, dir, why, sizeof why) == RH_EIO, "a folder: RH_EIO");
 
@@ -469,10 +483,12 @@ static void test_refusals(void)
         const char *vel = strstr(base, "\n\nVelocities");
         size_t okfrom = (size_t)(vel - base), okto = okfrom + 2;
         size_t last = len - 1;
-        while (last > 0 && base[last - 1] != '\n') last--;
+        while (last > 0 && base[last - 1] != '\n')
+            last--;
         /* inside the last line only its last number can be cut without notice */
         size_t last_num = len - 1;
-        while (last_num > 0 && base[last_num - 1] != ' ') last_num--;
+        while (last_num > 0 && base[last_num - 1] != ' ')
+            last_num--;
         long bad_ok = 0, tried = 0, crash = 0;
         for (size_t cut = 0; cut < len; cut += (cut < 600 || cut + 600 > len) ? 1 : 7) {
             if (cut > last_num) continue;
@@ -484,8 +500,8 @@ static void test_refusals(void)
             if (rc == 0) rh_sim_prepare(s, why, sizeof why);
         }
         char what[128];
-        snprintf(what, sizeof what, "%ld truncations: all refused (RH_EIO/RH_EINVAL) but the valid prefixes",
-                 tried);
+        snprintf(what, sizeof what,
+                 "%ld truncations: all refused (RH_EIO/RH_EINVAL) but the valid prefixes", tried);
         CHECK(bad_ok == 0 && crash == 0, "%s", what);
         if (bad_ok || crash) printf("     %ld accepted, %ld odd codes\n", bad_ok, crash);
     }
@@ -512,7 +528,8 @@ static void test_refusals(void)
         }
         free(t);
         char what[128];
-        snprintf(what, sizeof what, "300 randomly damaged files: %ld refused, none crashed or odd", refused);
+        snprintf(what, sizeof what, "300 randomly damaged files: %ld refused, none crashed or odd",
+                 refused);
         CHECK(odd == 0 && refused > 200, "%s", what);
     }
     CHECK(all_clean, "every refused read left the sample as it was");
@@ -543,8 +560,8 @@ static void test_lammps_written(void)
             "write_data %s\n",
             path_of("a.data"), path_of("lmp.data"));
     fclose(f);
-    snprintf(cmd, sizeof cmd, "cd %s && lmp -in in.w -log none -screen none -nocite >/dev/null 2>&1",
-             dir);
+    snprintf(cmd, sizeof cmd,
+             "cd %s && lmp -in in.w -log none -screen none -nocite >/dev/null 2>&1", dir);
     int rc = system(cmd);
     CHECK(rc == 0, "lmp read our file and wrote its own (write_data)");
     if (rc) return;
@@ -560,7 +577,8 @@ static void test_lammps_written(void)
     int same_r = 1;
     for (long i = 0; i < sa.n; i++) {
         dx = fmax(dx, fmax(fabs(sa.x[i] - sb.x[i]), fabs(sa.y[i] - sb.y[i])));
-        dv = fmax(dv, fmax(fabs(sa.vx[i] - sb.vx[i]), fmax(fabs(sa.vy[i] - sb.vy[i]), fabs(sa.w[i] - sb.w[i]))));
+        dv = fmax(dv, fmax(fabs(sa.vx[i] - sb.vx[i]),
+                           fmax(fabs(sa.vy[i] - sb.vy[i]), fabs(sa.w[i] - sb.w[i]))));
         same_r &= sa.rad[i] == sb.rad[i];
     }
     /* LAMMPS writes 16 significant digits and moves positions by an ulp (box -> lamda -> box) */
@@ -587,13 +605,15 @@ static void test_sheared(void)
         rc = rc ? rc : rh_sim_set_rate(all[k], 0.02, why, sizeof why);
     }
     rc = rc ? rc : rh_sim_prepare(a, why, sizeof why);
-    for (int k = 0; rc == 0 && k < 1500; k++) rc = rh_sim_step(a); /* strain 0.3: offset > L/4 */
+    for (int k = 0; rc == 0 && k < 1500; k++)
+        rc = rh_sim_step(a); /* strain 0.3: offset > L/4 */
     rc = rc ? rc : rh_lammps_write(a, path_of("sh.data"), why, sizeof why);
     rc = rc ? rc : rh_lammps_read(b, path_of("sh.data"), why, sizeof why);
     CHECK(rc == 0, "sheared state: export and import");
     if (rc != 0) {
         printf("     %s\n", why);
-        for (int k = 0; k < 3; k++) rh_sim_free(all[k]);
+        for (int k = 0; k < 3; k++)
+            rh_sim_free(all[k]);
         return;
     }
     snap_t sa, sb;
@@ -611,7 +631,8 @@ static void test_sheared(void)
            sb.offset, sa.L, dpos, dvel);
     CHECK(sa.offset > 0.1 * sa.L && fabs(sa.offset - sb.offset) <= 1e-12 * sa.L,
           "sheared state: the offset comes back (to 1e-12 L)");
-    CHECK(dpos <= 1e-12 * sa.L && dvel == 0.0, "sheared state: positions to 1e-12 L, velocities exact");
+    CHECK(dpos <= 1e-12 * sa.L && dvel == 0.0,
+          "sheared state: positions to 1e-12 L, velocities exact");
     /* the same configuration at zero offset: what import did before, a jump in the stress */
     {
         rh_view v;
@@ -640,8 +661,9 @@ static void test_sheared(void)
         worst = fmax(worst, fmax(fabs(oa->sxy - ob->sxy), fabs(oa->p - ob->p)));
         zworst = fmax(zworst, fabs(oa->p - oz->p));
     }
-    printf("     next 50 steps: max |d sxy|, |d p| %.3g of a stress scale %.3g; at zero offset %.3g\n",
-           worst, scale, zworst);
+    printf(
+        "     next 50 steps: max |d sxy|, |d p| %.3g of a stress scale %.3g; at zero offset %.3g\n",
+        worst, scale, zworst);
     CHECK(rc == 0 && scale > 0 && worst <= 1e-6 * scale,
           "sheared state: the next 50 steps' stress as the original's (to 1e-6 of its scale)");
     CHECK(zworst > 1e-2 * scale, "control: the same file at zero offset jumps (the test can fail)");
@@ -670,12 +692,15 @@ static void test_sheared(void)
     rh_sim_free(lag);
     snap_free(&sa);
     snap_free(&sb);
-    for (int k = 0; k < 3; k++) rh_sim_free(all[k]);
+    for (int k = 0; k < 3; k++)
+        rh_sim_free(all[k]);
 }
 
-static const tu_case cases[] = {
-    TU_CASE(test_round_trip), TU_CASE(test_refusals), TU_CASE(test_lammps_written),
-    TU_CASE(test_sheared),       {0}};
+static const tu_case cases[] = {TU_CASE(test_round_trip),
+                                TU_CASE(test_refusals),
+                                TU_CASE(test_lammps_written),
+                                TU_CASE(test_sheared),
+                                {0}};
 
 int main(int argc, char **argv)
 {

@@ -622,8 +622,15 @@ static double coord(double L)
 {
     const double u = urand();
     if (u < 0.6) return urand() * L;
-    const double edges[] = {0.0, 0x1p-1074, 1e-300, 1e-16, 0.5 * L, nextafter(0.5 * L, 0.0),
-                            nextafter(L, 0.0), nextafter(nextafter(L, 0.0), 0.0), L - 1e-12};
+    const double edges[] = {0.0,
+                            0x1p-1074,
+                            1e-300,
+                            1e-16,
+                            0.5 * L,
+                            nextafter(0.5 * L, 0.0),
+                            nextafter(L, 0.0),
+                            nextafter(nextafter(L, 0.0), 0.0),
+                            L - 1e-12};
     return edges[(int)(urand() * 9) % 9];
 }
 
@@ -634,7 +641,8 @@ static int same(double a, double b)
 
 static void test_image_forms(void)
 {
-    printf("lees_edwards.h: the former fast path against the reference image, the wrap, the offset\n");
+    printf(
+        "lees_edwards.h: the former fast path against the reference image, the wrap, the offset\n");
     const double Ls[] = {8.0, 37.5, 1.0e3 / 3.0};
     long pairs = 0, across = 0, differ = 0, notmin = 0, notimage = 0;
     for (int q = 0; q < 3; q++) {
@@ -642,10 +650,14 @@ static void test_image_forms(void)
         for (int t = 0; t < 200000; t++) {
             double off;
             const double u = urand();
-            if (u < 0.25) off = urand() * 1e-9 * L; /* near 0 */
-            else if (u < 0.5) off = nextafter(L, 0.0) - urand() * 1e-9 * L; /* near L */
-            else if (u < 0.55) off = (t & 1) ? 0.0 : nextafter(L, 0.0);
-            else off = urand() * L;
+            if (u < 0.25)
+                off = urand() * 1e-9 * L; /* near 0 */
+            else if (u < 0.5)
+                off = nextafter(L, 0.0) - urand() * 1e-9 * L; /* near L */
+            else if (u < 0.55)
+                off = (t & 1) ? 0.0 : nextafter(L, 0.0);
+            else
+                off = urand() * L;
             if (!(off < L)) off = nextafter(L, 0.0);
             const double xi = coord(L), yi = coord(L), xj = coord(L), yj = coord(L);
             double rdx = xi - xj, rdy = yi - yj, fdx = rdx, fdy = rdy;
@@ -665,7 +677,9 @@ static void test_image_forms(void)
     }
     printf("  %ld pairs, %ld across the sheared boundary\n", pairs, across);
     CHECK(across > 1000, "the inputs cross the sheared boundary often (%ld)", across);
-    CHECK(differ == 0, "the force loop's former fast path equals the reference bit for bit (%ld differ)", differ);
+    CHECK(differ == 0,
+          "the force loop's former fast path equals the reference bit for bit (%ld differ)",
+          differ);
     CHECK(notmin == 0, "the reference is a minimum image, |dx|, |dy| <= L/2 (%ld not)", notmin);
     CHECK(notimage == 0, "the reference is an image of the separation (%ld not)", notimage);
 
@@ -685,8 +699,8 @@ static void test_image_forms(void)
         if (k == 0) ex = x - x0;
         ex -= L * nearbyint(ex / L);
         const double ey = y - (y0 - k * L);
-        bad += !(in && fabs(ex) <= 1e-12 * L && fabs(ey) <= 1e-12 * L &&
-                 vx == vx0 - k * shift && x >= 0.0 && x < L && y >= 0.0 && y < L);
+        bad += !(in && fabs(ex) <= 1e-12 * L && fabs(ey) <= 1e-12 * L && vx == vx0 - k * shift &&
+                 x >= 0.0 && x < L && y >= 0.0 && y < L);
     }
     CHECK(outside == 0 && bad == 0,
           "rh_le_wrap: every point that left by less than L is back in the box as its image (%ld "
@@ -719,14 +733,10 @@ static void test_images_mu1(void)
     test_images(1.0);
 }
 
-static const tu_case cases[] = {TU_CASE(test_image_forms),
-                                TU_CASE(test_images_mu0),
-                                TU_CASE(test_images_mu1),
-                                TU_CASE(test_invariance),
-                                TU_CASE(test_long_run),
-                                TU_CASE(test_cross_contact),
-                                TU_CASE(test_edge_crossing),
-                                {0}};
+static const tu_case cases[] = {TU_CASE(test_image_forms),   TU_CASE(test_images_mu0),
+                                TU_CASE(test_images_mu1),    TU_CASE(test_invariance),
+                                TU_CASE(test_long_run),      TU_CASE(test_cross_contact),
+                                TU_CASE(test_edge_crossing), {0}};
 
 int main(int argc, char **argv)
 {

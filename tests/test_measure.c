@@ -77,8 +77,8 @@ static void budget_case(double mu)
           st.eta);
     CHECK(fabs(st.mu_eff.mean - st.sxy.mean / st.p.mean) < 1e-12, "mu_eff = sigma/p (%.4g)",
           st.mu_eff.mean);
-    CHECK(st.samples == e.samples && fabs(st.strain - 2.0) < 1e-6, "window: %ld samples, strain %.6g",
-          st.samples, st.strain);
+    CHECK(st.samples == e.samples && fabs(st.strain - 2.0) < 1e-6,
+          "window: %ld samples, strain %.6g", st.samples, st.strain);
 
     /* checkpoint blob: a copy continues exactly like the original */
     size_t len = rh_meas_blob_size(m);
@@ -113,13 +113,13 @@ static void budget_case(double mu)
         rh_stress_report a3, b3r;
         rh_meas_stress(m, s, &a3);
         rh_meas_stress(m3, s, &b3r);
-        double indep = fabs(a3.mu_eff.mean) * sqrt(pow(a3.sxy.err / a3.sxy.mean, 2) +
-                                                    pow(a3.p.err / a3.p.mean, 2));
+        double indep = fabs(a3.mu_eff.mean) *
+                       sqrt(pow(a3.sxy.err / a3.sxy.mean, 2) + pow(a3.p.err / a3.p.mean, 2));
         printf("mu_eff %.5f: err %.3g from the joint series (block %ld, reliable %d), %.3g as "
                "if sxy and p were independent\n",
                a3.mu_eff.mean, a3.mu_eff.err, a3.mu_eff.block, a3.mu_eff.reliable, indep);
-        CHECK(b3r.sxy.mean == a3.sxy.mean && b3r.sxy.err == a3.sxy.err &&
-                  b3r.p.err == a3.p.err && b3r.mu_eff.mean == a3.mu_eff.mean,
+        CHECK(b3r.sxy.mean == a3.sxy.mean && b3r.sxy.err == a3.sxy.err && b3r.p.err == a3.p.err &&
+                  b3r.mu_eff.mean == a3.mu_eff.mean,
               "version 3 blob: same means and errors");
         CHECK(fabs(b3r.mu_eff.err - indep) < 1e-12 * indep && !b3r.mu_eff.reliable,
               "version 3 blob: mu_eff err %.3g = independent propagation %.3g, unreliable",
@@ -140,8 +140,7 @@ static void budget_case(double mu)
         rh_meas_stress(m3, s, &b3r);
         rh_meas_stress(m4, s, &c4);
         CHECK(b3r.mu_eff.err == c4.mu_eff.err && b3r.mu_eff.reliable == c4.mu_eff.reliable,
-              "after a reset the joint error is back (%.3g = %.3g)", b3r.mu_eff.err,
-              c4.mu_eff.err);
+              "after a reset the joint error is back (%.3g = %.3g)", b3r.mu_eff.err, c4.mu_eff.err);
         rh_meas_free(m4);
         hdr[0] = 2;
         memcpy(b3, hdr, sizeof hdr);

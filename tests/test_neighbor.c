@@ -11,9 +11,9 @@
  *    guarantee the rebuild criterion gives for the list's cutoff R_i + R_j + skin per pair.
  * 3. Small boxes: lists built with 3 and 4 cells per side, with the all-pairs path (fewer
  *    than 3 cells) and in a larger box hold exactly the pairs within their cutoff
- *    R_i + R_j + skin found by an independent brute force over explicit images, for random configurations at offsets 0,
- *    just below L and random; the all-pairs path and the cell path agree on the same
- *    configuration; no pair twice, no self pair.
+ *    R_i + R_j + skin found by an independent brute force over explicit images, for random
+ * configurations at offsets 0, just below L and random; the all-pairs path and the cell path agree
+ * on the same configuration; no pair twice, no self pair.
  * 4. A new skin on a live frictional sample (a forced rebuild with another cutoff) leaves the
  *    trajectory unchanged to round-off: the springs are carried across that rebuild too. */
 #include <math.h>
@@ -162,8 +162,8 @@ static void test_trajectories(double gdot, double skin, long nsteps)
            (double)noverlap / (double)nsteps_done, (double)nclose / (double)nsteps_done, miss);
     CHECK(noverlap > 100 * nsteps_done, "many contacts checked (%ld)", noverlap);
     CHECK(miss == 0,
-          "no overlapping pair missing from the list at any step (%ld missing, closest %.4g)",
-          miss, closest);
+          "no overlapping pair missing from the list at any step (%ld missing, closest %.4g)", miss,
+          closest);
     free(mark), free(bx), free(by);
     rh_sim_free(a), rh_sim_free(b);
 }

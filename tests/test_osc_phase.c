@@ -44,8 +44,7 @@ static void phases(void)
               "viscous, M = %ld: G'/G'' = %.6f = tan(pi/M), G''/(eta omega) = %.6f = sinc", m,
               rv.gp / rv.gpp, rv.gpp / (eta * v.omega));
         CHECK(fabs(re.gp - gmod) < 1e-12 && fabs(re.gpp) < 1e-12 && re.i3 < 1e-10,
-              "elastic, M = %ld: G' = %.15g, G'' = %.2g, I3/I1 = %.2g", m, re.gp, re.gpp,
-              re.i3);
+              "elastic, M = %ld: G' = %.15g, G'' = %.2g, I3/I1 = %.2g", m, re.gp, re.gpp, re.i3);
     }
 }
 

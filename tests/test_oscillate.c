@@ -1,5 +1,5 @@
-/* Oscillatory shear (RH_PROG_OSCILLATE, core/model/include/control.h): the waveform, the Fourier analysis,
- * and the two limits a rheologist checks first.
+/* Oscillatory shear (RH_PROG_OSCILLATE, core/model/include/control.h): the waveform, the Fourier
+ * analysis, and the two limits a rheologist checks first.
  *
  * 1. Synthetic: the period is rounded to whole steps; the rate of each step makes the
  *    strain gamma0 sin(omega t) exactly (summed over 3 cycles); a stress gamma0 (G' sin +

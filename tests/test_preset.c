@@ -96,7 +96,8 @@ static void test_sets(void)
 
     p = def;
     rc = rh_params_set(&p, "preset", "lammps2021", why, sizeof why);
-    CHECK(rc == RH_EINVAL && strstr(why, "literal|lammps2013|lammps2013-step") && same_params(&p, &def),
+    CHECK(rc == RH_EINVAL && strstr(why, "literal|lammps2013|lammps2013-step") &&
+              same_params(&p, &def),
           "an unknown preset is refused, names the presets, changes nothing (%s)", why);
 }
 
@@ -123,7 +124,8 @@ static void test_sample(void)
     int rc = rh_sim_set_param(s, "preset", "lammps2013", why, sizeof why);
     CHECK(rc == 0 && !rh_sim_prepared(s),
           "preset=lammps2013 on it: accepted, the sample needs a new prepare (as mass=)");
-    CHECK(strcmp(rh_params_preset_of(rh_sim_params(s)), "lammps2013") == 0, "its parameters are lammps2013");
+    CHECK(strcmp(rh_params_preset_of(rh_sim_params(s)), "lammps2013") == 0,
+          "its parameters are lammps2013");
     rc = rh_sim_prepare(s, why, sizeof why);
     CHECK(rc == 0, "prepare under lammps2013");
     double worst_m = 0, worst_i = 0;
@@ -141,7 +143,8 @@ static void test_sample(void)
     int by_key = rh_sim_prepared(s);
     rh_sim_prepare(s, why, sizeof why);
     rc |= rh_sim_set_param(s, "preset", "lammps2013", why, sizeof why);
-    CHECK(rc == 0 && by_key == rh_sim_prepared(s), "preset and mass= follow the same rule (prepared=%d)", by_key);
+    CHECK(rc == 0 && by_key == rh_sim_prepared(s),
+          "preset and mass= follow the same rule (prepared=%d)", by_key);
     rc = rh_sim_set_param(s, "preset", "nope", why, sizeof why);
     CHECK(rc == RH_EINVAL, "unknown preset on a sample: refused (%s)", why);
     rh_sim_free(s);
@@ -162,7 +165,8 @@ static void test_checkpoint(void)
     CHECK(s != NULL, "a prepared lammps2013-step sample");
     if (!s) return;
     rh_sim_set_param(s, "dt", "0.05", why, sizeof why);
-    for (int k = 0; k < 20; k++) rh_sim_step(s);
+    for (int k = 0; k < 20; k++)
+        rh_sim_step(s);
     int rc = rh_checkpoint_save(s, NULL, path, NULL, why, sizeof why);
     CHECK(rc == 0, "saved (%s)", rc ? why : "ok");
     rh_sim *c = NULL;
@@ -173,14 +177,17 @@ static void test_checkpoint(void)
         CHECK(strcmp(rh_params_preset_of(rh_sim_params(c)), "lammps2013-step") == 0,
               "the loaded sample is lammps2013-step");
         double dm = 0;
-        for (long i = 0; i < s->n; i++) dm = fmax(dm, fabs(s->mass[i] - c->mass[i]));
+        for (long i = 0; i < s->n; i++)
+            dm = fmax(dm, fabs(s->mass[i] - c->mass[i]));
         CHECK(dm == 0.0, "the masses come back bit for bit");
         rh_sim_set_rate(s, 1e-3, why, sizeof why);
         rh_sim_set_rate(c, 1e-3, why, sizeof why);
-        for (int k = 0; k < 50; k++) rh_sim_step(s), rh_sim_step(c);
+        for (int k = 0; k < 50; k++)
+            rh_sim_step(s), rh_sim_step(c);
         double dx = 0;
         for (long i = 0; i < s->n; i++)
-            dx = fmax(dx, fabs(s->x[i] - c->x[i]) + fabs(s->vx[i] - c->vx[i]) + fabs(s->w[i] - c->w[i]));
+            dx = fmax(dx, fabs(s->x[i] - c->x[i]) + fabs(s->vx[i] - c->vx[i]) +
+                              fabs(s->w[i] - c->w[i]));
         CHECK(dx == 0.0, "50 sheared steps on: the same trajectory bit for bit (%.1e)", dx);
         rh_sim_free(c);
     }
@@ -288,8 +295,8 @@ static void test_collision(void)
         CHECK(ok, "%s: the collision completes", names[c]);
         CHECK(fabs(em - ew[c]) < tol, "%s: e = %.5f, analytic %.5f", names[c], em, ew[c]);
         CHECK(fabs(tm - tw[c]) < 2 * dt, "%s: t_c = %.4f, analytic %.4f", names[c], tm, tw[c]);
-        CHECK(fabs(em - eo[c]) > 50 * tol, "%s: far from the other convention's e = %.5f",
-              names[c], eo[c]);
+        CHECK(fabs(em - eo[c]) > 50 * tol, "%s: far from the other convention's e = %.5f", names[c],
+              eo[c]);
     }
 }
 

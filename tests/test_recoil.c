@@ -141,9 +141,11 @@ static void jammed(long seed)
 static void mean_err(const double *v, int n, double *mean, double *err)
 {
     double a = 0, q = 0;
-    for (int i = 0; i < n; i++) a += v[i];
+    for (int i = 0; i < n; i++)
+        a += v[i];
     a /= n;
-    for (int i = 0; i < n; i++) q += (v[i] - a) * (v[i] - a);
+    for (int i = 0; i < n; i++)
+        q += (v[i] - a) * (v[i] - a);
     *mean = a;
     *err = sqrt(q / (n - 1) / n);
 }
@@ -249,8 +251,10 @@ static void restart(void)
             run_for(both[k], NULL, 800, &w);
             stress(both[k], 0, 1);
         }
-        for (long i = 0; i < 2 * K; i++) rh_sim_prog_step(a);
-        for (long i = 0; i < K; i++) rh_sim_prog_step(b);
+        for (long i = 0; i < 2 * K; i++)
+            rh_sim_prog_step(a);
+        for (long i = 0; i < K; i++)
+            rh_sim_prog_step(b);
         int backwards = b->prog.ctrl.dir == -1 && b->gdot < 0;
         char path[600];
         snprintf(path, sizeof path, "%s/recoil.h5", dir);
@@ -260,7 +264,8 @@ static void restart(void)
               "checkpoint in the middle of the recoil (rate %.3g, direction %d): %s", b->gdot,
               b->prog.ctrl.dir, rc ? why : "saved and loaded");
         if (rc == 0) {
-            for (long i = 0; i < K; i++) rh_sim_prog_step(c);
+            for (long i = 0; i < K; i++)
+                rh_sim_prog_step(c);
             int same = memcmp(&a->prog, &c->prog, sizeof a->prog) == 0 &&
                        memcmp(a->x, c->x, (size_t)a->n * sizeof *a->x) == 0 &&
                        memcmp(a->vx, c->vx, (size_t)a->n * sizeof *a->vx) == 0 &&
@@ -294,7 +299,8 @@ static void old_format(void)
         CHECK(0, "format-3 sample");
     } else {
         stress(a, 1e-3, 0);
-        for (long i = 0; i < 3000; i++) rh_sim_prog_step(a);
+        for (long i = 0; i < 3000; i++)
+            rh_sim_prog_step(a);
         int rc = rh_checkpoint__save_format(a, NULL, p3, NULL, 3, why, sizeof why);
         if (rc == 0) rc = rh_checkpoint_save(a, NULL, p4, NULL, why, sizeof why);
         if (rc == 0) rc = rh_checkpoint_load(&c3, NULL, p3, NULL, why, sizeof why);
@@ -312,7 +318,8 @@ static void old_format(void)
             CHECK(same, "... and goes on bit for bit as the format-%d file", RH_CKPT_VERSION);
         }
         stress(a, -1e-3, 1);
-        for (long i = 0; i < 3000 && a->prog.ctrl.dir == 1; i++) rh_sim_prog_step(a);
+        for (long i = 0; i < 3000 && a->prog.ctrl.dir == 1; i++)
+            rh_sim_prog_step(a);
         rc = rh_checkpoint__save_format(a, NULL, p3, NULL, 3, why, sizeof why);
         CHECK(a->prog.ctrl.dir == -1 && rc == RH_EIO && strstr(why, "backwards"),
               "format 3 refuses a motor turning backwards (dir %d: %s)", a->prog.ctrl.dir,

@@ -554,7 +554,8 @@ static void restart(int kind, const char *dir)
     }
     rh_sim_set_rate(a, 3e-3, why, sizeof why);
     rh_sim_set_rate(b, 3e-3, why, sizeof why);
-    for (long i = 0; i < 2000; i++) rh_sim_step(a), rh_sim_step(b);
+    for (long i = 0; i < 2000; i++)
+        rh_sim_step(a), rh_sim_step(b);
     rh_prog g;
     memset(&g, 0, sizeof g);
     g.kind = kind;
@@ -568,8 +569,10 @@ static void restart(int kind, const char *dir)
     }
     rh_sim_prog_start(a, &g, why, sizeof why);
     rh_sim_prog_start(b, &g, why, sizeof why);
-    for (long i = 0; i < 2 * K; i++) rh_sim_prog_step(a);
-    for (long i = 0; i < K; i++) rh_sim_prog_step(b);
+    for (long i = 0; i < 2 * K; i++)
+        rh_sim_prog_step(a);
+    for (long i = 0; i < K; i++)
+        rh_sim_prog_step(b);
     char path[600];
     snprintf(path, sizeof path, "%s/%s.h5", dir, rh_prog_name(kind));
     int rc = rh_checkpoint_save(b, NULL, path, NULL, why, sizeof why);
@@ -577,7 +580,8 @@ static void restart(int kind, const char *dir)
     CHECK(rc == 0, "[%s] checkpoint saved half-way and loaded: %s", rh_prog_name(kind),
           rc ? why : "ok");
     if (rc == 0) {
-        for (long i = 0; i < K; i++) rh_sim_prog_step(c);
+        for (long i = 0; i < K; i++)
+            rh_sim_prog_step(c);
         int same = memcmp(&a->prog, &c->prog, sizeof a->prog) == 0 &&
                    memcmp(a->x, c->x, (size_t)a->n * sizeof *a->x) == 0 &&
                    memcmp(a->vx, c->vx, (size_t)a->n * sizeof *a->vx) == 0 &&

@@ -87,15 +87,16 @@ static void difference(const rh_sim *a, const rh_sim *b, double *dr, double *dv)
 {
     const long n = a->n;
     long *slot = malloc((size_t)n * sizeof *slot);
-    for (long i = 0; i < n; i++) slot[b->tag[i]] = i;
+    for (long i = 0; i < n; i++)
+        slot[b->tag[i]] = i;
     *dr = *dv = 0;
     for (long i = 0; i < n; i++) {
         const long j = slot[a->tag[i]];
         double dx = a->x[i] - b->x[j], dy = a->y[i] - b->y[j];
         rh_le_image(a, &dx, &dy);
         *dr = fmax(*dr, hypot(dx, dy));
-        *dv = fmax(*dv, fabs(a->vx[i] - b->vx[j]) + fabs(a->vy[i] - b->vy[j]) +
-                            fabs(a->w[i] - b->w[j]));
+        *dv = fmax(*dv,
+                   fabs(a->vx[i] - b->vx[j]) + fabs(a->vy[i] - b->vy[j]) + fabs(a->w[i] - b->w[j]));
     }
     free(slot);
 }
@@ -196,8 +197,10 @@ static void test_profile(int nt)
           "profile, %d thread(s): 300 steps counted (%ld), each thread's phases within the "
           "steps' %.3f s of %.3f s wall (thread 0's: %.3f s), forces > 0 on every thread",
           nt, pf.steps, pf.t[0][RH_PH_STEP], elapsed, in0);
-    CHECK(identical(a, b), "a profiled run (%d thread(s)) is the same bit for bit as one that "
-                           "is not", nt);
+    CHECK(identical(a, b),
+          "a profiled run (%d thread(s)) is the same bit for bit as one that "
+          "is not",
+          nt);
     rh_sim_profile(a, 0);
     ok = run(a, 10, NULL) == 0;
     rh_sim_profile_get(a, &pf);

@@ -30,11 +30,10 @@
 
 static void usage(void)
 {
-    fprintf(stderr,
-            "usage: rheod-validate prepare out=FILE [gdot=G] [param=value ...]\n"
-            "       rheod-validate run data=FILE [gdot=G] [steps=K] [every=M] [skip=S]\n"
-            "                      [threads=T] [write=FILE]\n"
-            "                      [param=value ...]\n");
+    fprintf(stderr, "usage: rheod-validate prepare out=FILE [gdot=G] [param=value ...]\n"
+                    "       rheod-validate run data=FILE [gdot=G] [steps=K] [every=M] [skip=S]\n"
+                    "                      [threads=T] [write=FILE]\n"
+                    "                      [param=value ...]\n");
 }
 
 static int die(int rc, const char *what, const char *why)
@@ -219,8 +218,7 @@ static int cmd_run(int argc, char **argv)
         rh_sim_free(s);
         return die(rc, "read", why);
     }
-    printf("# rheod-validate run data=%s gdot=%.17g steps=%ld every=%ld", data, gdot, steps,
-           every);
+    printf("# rheod-validate run data=%s gdot=%.17g steps=%ld every=%ld", data, gdot, steps, every);
     for (const rh_param_desc *d = rh_params_table(); d->name; d++) {
         char buf[64];
         rh_params_get(rh_sim_params(s), d, buf, sizeof buf);
@@ -262,8 +260,7 @@ static int cmd_run(int argc, char **argv)
                skip + 1, steps, rs.mean, rs.err, rs.tau_int, rs.converged ? "" : ", unconverged",
                rp.mean, rp.err, rp.tau_int, rp.converged ? "" : ", unconverged");
     printf("# wall %.3f s, %.4g particle-steps/s, %ld neighbour-list builds\n", wall,
-           wall > 0 ? (double)steps * (double)rh_sim_params(s)->n / wall : 0.0,
-           rh_sim_rebuilds(s));
+           wall > 0 ? (double)steps * (double)rh_sim_params(s)->n / wall : 0.0, rh_sim_rebuilds(s));
     if (write && (rc = rh_lammps_write(s, write, why, sizeof why)) < 0) {
         rh_sim_free(s);
         return die(rc, "write", why);

@@ -9,8 +9,8 @@
  * strain and the value column C (default sxy).  The switching detector (core/analysis/switch.h) is
  * fed the rows in order, as the daemon's `set-switch` would be fed the steps: on sxy values
  * >= high are solid, <= low fluid; on a rate column (C = gdot) the reverse.  --auto puts the
- * thresholds at the two peaks of the bimodal fit (core/analysis/hist.h; of ln C unless --lin) of the
- * whole column, as `set-switch ... auto` does with the series it holds.  The result is one
+ * thresholds at the two peaks of the bimodal fit (core/analysis/hist.h; of ln C unless --lin) of
+ * the whole column, as `set-switch ... auto` does with the series it holds.  The result is one
  * table on stdout, a header line and a row:
  *   n low high bimodal switches to_solid to_fluid rate_strain n_solid dwell_strain_solid
  *   dwell_strain_solid_err frac_solid n_fluid dwell_strain_fluid dwell_strain_fluid_err
@@ -42,8 +42,9 @@ typedef struct series {
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: rheod-series switches FILE [--column C] [--low X --high Y | --auto [--lin]]\n"
-               "                    [--smooth K] [--events OUT]\n");
+    fprintf(f,
+            "usage: rheod-series switches FILE [--column C] [--low X --high Y | --auto [--lin]]\n"
+            "                    [--smooth K] [--events OUT]\n");
 }
 
 /* A message on stderr; returns the exit status of bad usage or input. */
@@ -261,8 +262,11 @@ int main(int argc, char **argv)
     printf("%zu\t", s.n);
     put(low, 0);
     put(high, 0);
-    printf("%s\t%ld\t%ld\t%ld\t", bimodal < 0 ? "nan" : bimodal ? "1" : "0", r.switches,
-           r.to_solid, r.to_fluid);
+    printf("%s\t%ld\t%ld\t%ld\t",
+           bimodal < 0 ? "nan"
+           : bimodal   ? "1"
+                       : "0",
+           r.switches, r.to_solid, r.to_fluid);
     put(r.rate_strain, 0);
     printf("%ld\t", r.solid.count);
     put(r.solid.strain, 0);

@@ -22,8 +22,8 @@ enum { B_SXY, B_P, B_N1, B_RATE, B_POWER, B_DRAG, B_DASH, B_FRIC, B_Z, B_SLIDE, 
 typedef struct meas_fixed {
     rh_block b[B_COUNT];
     double strain0, time0, e0;
-    double budget_int;     /* integral of (power - dissipation) dt since the reset */
-    double last_net;       /* net rate of the previous step, for the trapezoid */
+    double budget_int; /* integral of (power - dissipation) dt since the reset */
+    double last_net;   /* net rate of the previous step, for the trapezoid */
     double last_time;
     long samples;
     long series_every;                      /* steps averaged into one series entry */
@@ -70,7 +70,8 @@ int rh_meas_new(rh_meas **out, size_t series_cap)
             rh_meas_free(m);
             return RH_ENOMEM;
         }
-    for (int i = 0; i < B_COUNT; i++) rh_block_init(&m->f.b[i]);
+    for (int i = 0; i < B_COUNT; i++)
+        rh_block_init(&m->f.b[i]);
     m->f.series_every = 1;
     *out = m;
     return 0;
@@ -79,17 +80,20 @@ int rh_meas_new(rh_meas **out, size_t series_cap)
 void rh_meas_free(rh_meas *m)
 {
     if (!m) return;
-    for (int i = 0; i < RH_SERIES_COUNT; i++) rh_series_free(&m->series[i]);
+    for (int i = 0; i < RH_SERIES_COUNT; i++)
+        rh_series_free(&m->series[i]);
     free(m);
 }
 
 void rh_meas_reset(rh_meas *m, const rh_sim *s)
 {
     const rh_obs *o = rh_sim_obs(s);
-    for (int i = 0; i < B_COUNT; i++) rh_block_reset(&m->f.b[i]);
+    for (int i = 0; i < B_COUNT; i++)
+        rh_block_reset(&m->f.b[i]);
     memset(&m->f.x_sxy_p, 0, sizeof m->f.x_sxy_p);
     memset(&m->f.x_sxy_rate, 0, sizeof m->f.x_sxy_rate);
-    for (int i = 0; i < RH_SERIES_COUNT; i++) rh_series_clear(&m->series[i]);
+    for (int i = 0; i < RH_SERIES_COUNT; i++)
+        rh_series_clear(&m->series[i]);
     m->f.strain0 = o->strain;
     m->f.time0 = o->time;
     m->f.e0 = o->etot;
@@ -105,15 +109,15 @@ void rh_meas_reset(rh_meas *m, const rh_sim *s)
 void rh_meas_update(rh_meas *m, const rh_sim *s)
 {
     const rh_obs *o = rh_sim_obs(s);
-    double v[B_COUNT] = {o->sxy,  o->p,         o->n1,          o->gdot,
-                         o->power, o->diss_drag, o->diss_dashpot, o->diss_fric,
+    double v[B_COUNT] = {o->sxy,   o->p,          o->n1,           o->gdot,
+                         o->power, o->diss_drag,  o->diss_dashpot, o->diss_fric,
                          o->z,     o->frac_slide, o->dv2};
     if (isfinite(v[B_SXY]) && isfinite(v[B_P]) && isfinite(v[B_RATE])) {
         rh_block_cross_add(&m->f.x_sxy_p, &m->f.b[B_SXY], &m->f.b[B_P], v[B_SXY], v[B_P]);
-        rh_block_cross_add(&m->f.x_sxy_rate, &m->f.b[B_SXY], &m->f.b[B_RATE], v[B_SXY],
-                           v[B_RATE]);
+        rh_block_cross_add(&m->f.x_sxy_rate, &m->f.b[B_SXY], &m->f.b[B_RATE], v[B_SXY], v[B_RATE]);
     }
-    for (int i = 0; i < B_COUNT; i++) rh_block_add(&m->f.b[i], v[i]);
+    for (int i = 0; i < B_COUNT; i++)
+        rh_block_add(&m->f.b[i], v[i]);
     double *acc = m->f.series_acc;
     acc[RH_SERIES_SXY] += o->sxy;
     acc[RH_SERIES_P] += o->p;
@@ -182,8 +186,7 @@ void rh_meas_stress(const rh_meas *m, const rh_sim *s, rh_stress_report *r)
     r->rate = estimate(&m->f.b[B_RATE]);
     r->mu_eff = ratio(&m->f.b[B_SXY], &m->f.b[B_P], &m->f.x_sxy_p, r->sxy, r->p);
     if (r->rate.mean != 0 && isfinite(r->rate.mean)) {
-        rh_estimate eta =
-            ratio(&m->f.b[B_SXY], &m->f.b[B_RATE], &m->f.x_sxy_rate, r->sxy, r->rate);
+        rh_estimate eta = ratio(&m->f.b[B_SXY], &m->f.b[B_RATE], &m->f.x_sxy_rate, r->sxy, r->rate);
         /* a constant rate has zero error: the ratio's error is then sigma's alone */
         if (!(r->rate.err > 0)) eta.err = r->sxy.err / fabs(r->rate.mean);
         r->eta = eta.mean;
@@ -237,7 +240,8 @@ int rh_meas_series_every(rh_meas *m, long every)
     m->f.series_every = every;
     m->f.series_k = 0;
     memset(m->f.series_acc, 0, sizeof m->f.series_acc);
-    for (int i = 0; i < RH_SERIES_COUNT; i++) rh_series_clear(&m->series[i]);
+    for (int i = 0; i < RH_SERIES_COUNT; i++)
+        rh_series_clear(&m->series[i]);
     return 0;
 }
 
@@ -259,8 +263,8 @@ int rh_meas_series_copy(const rh_meas *m, int id, size_t n, double *strain, doub
     return rh_series_copy(&m->series[id], have - n, n, strain, value);
 }
 
-int rh_meas_hist(const rh_meas *m, int id, size_t window, int nbins, int logbins,
-                 rh_hist_res *hist, rh_bimodal *bimodal)
+int rh_meas_hist(const rh_meas *m, int id, size_t window, int nbins, int logbins, rh_hist_res *hist,
+                 rh_bimodal *bimodal)
 {
     if (id < 0 || id >= RH_SERIES_COUNT) return RH_EINVAL;
     size_t have = rh_series_count(&m->series[id]);

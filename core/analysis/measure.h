@@ -24,20 +24,20 @@ typedef struct rh_estimate {
 
 typedef struct rh_stress_report {
     rh_estimate sxy, p, n1, rate, mu_eff;
-    double eta, eta_err;      /* sigma / <gdot> (NaN at zero rate) */
-    long samples;             /* steps averaged */
-    double strain;            /* strain window covered */
-    double strain_start;      /* strain at the reset */
-    int steady;               /* the block means show no significant drift */
-    double drift, drift_err;  /* slope of sxy per unit strain over the window */
+    double eta, eta_err;     /* sigma / <gdot> (NaN at zero rate) */
+    long samples;            /* steps averaged */
+    double strain;           /* strain window covered */
+    double strain_start;     /* strain at the reset */
+    int steady;              /* the block means show no significant drift */
+    double drift, drift_err; /* slope of sxy per unit strain over the window */
 } rh_stress_report;
 
 typedef struct rh_energy_report {
-    double ekin, erot, eel, etot;                   /* instantaneous */
+    double ekin, erot, eel, etot;                          /* instantaneous */
     rh_estimate power, diss_drag, diss_dashpot, diss_fric; /* rates */
     rh_estimate z, frac_slide, dv2;
-    double eta_diss;  /* viscosity from the drag dissipation alone: Gamma/(L^2 gdot^2) */
-    double budget;    /* (E_now - E_reset) - integral(power - dissipation) dt */
+    double eta_diss; /* viscosity from the drag dissipation alone: Gamma/(L^2 gdot^2) */
+    double budget;   /* (E_now - E_reset) - integral(power - dissipation) dt */
     long samples;
 } rh_energy_report;
 
@@ -63,8 +63,8 @@ size_t rh_meas_series_capacity(const rh_meas *m);
 /* Copy the newest `n` samples (n <= count) of a series, oldest first. */
 int rh_meas_series_copy(const rh_meas *m, int id, size_t n, double *strain, double *value);
 /* Distribution of the newest `window` samples (0: all held since the reset) of a series. */
-int rh_meas_hist(const rh_meas *m, int id, size_t window, int nbins, int logbins,
-                 rh_hist_res *hist, rh_bimodal *bimodal);
+int rh_meas_hist(const rh_meas *m, int id, size_t window, int nbins, int logbins, rh_hist_res *hist,
+                 rh_bimodal *bimodal);
 
 /* The velocity correlation is sampled only while enabled, every `every` steps. */
 int rh_meas_corr_enable(rh_meas *m, const rh_sim *s, long every, int nbins, double width);

@@ -329,9 +329,10 @@ static void ck_params(ck *c, hid_t f, rh_params *p, int version)
     for (const rh_param_desc *d = rh_params_table(); d->name && c->rc == 0; d++, count++) {
         char *base = (char *)p + d->offset;
         if (added_after(d->name, version)) { /* not in a file of this format */
-            if (c->mode == CK_SAVE && memcmp(base, (char *)&def + d->offset, d->type == 'e' ? sizeof(int) : 8) != 0)
-                fail(c, RH_EIO, "parameter %s is not its default: format %d cannot hold it", d->name,
-                     version);
+            if (c->mode == CK_SAVE &&
+                memcmp(base, (char *)&def + d->offset, d->type == 'e' ? sizeof(int) : 8) != 0)
+                fail(c, RH_EIO, "parameter %s is not its default: format %d cannot hold it",
+                     d->name, version);
             count--;
             continue;
         }
@@ -422,24 +423,55 @@ static const field obs_fields[] = {
     FD(rh_obs, dv2),          FD(rh_obs, max_overlap),
 };
 static const field prog_fields[] = {
-    FI(rh_prog, kind),       FI(rh_prog, until),        FD(rh_prog, amount),
-    FL(rh_prog, start_step), FD(rh_prog, start_strain), FD(rh_prog, start_time),
-    FD(rh_prog, from),       FD(rh_prog, to),           FI(rh_prog, logramp),
+    FI(rh_prog, kind),
+    FI(rh_prog, until),
+    FD(rh_prog, amount),
+    FL(rh_prog, start_step),
+    FD(rh_prog, start_strain),
+    FD(rh_prog, start_time),
+    FD(rh_prog, from),
+    FD(rh_prog, to),
+    FI(rh_prog, logramp),
     /* the motor of stress control and the oscillation (core/model/include/control.h) */
-    FD(rh_prog, ctrl.tau),     FD(rh_prog, ctrl.gamma),   FD(rh_prog, ctrl.rate_max),
-    FD(rh_prog, ctrl.rate_min), FD(rh_prog, ctrl.target), FD(rh_prog, ctrl.lnrate),
-    FD(rh_prog, ctrl.lnslow),  FD(rh_prog, ctrl.eslow),
-    FD(rh_prog, ctrl.sigma_f), FD(rh_prog, ctrl.e),       FD(rh_prog, ctrl.shifted),
-    FI(rh_prog, ctrl.motor),   FI(rh_prog, ctrl.changed),   FD(rh_prog, ctrl.ref),
+    FD(rh_prog, ctrl.tau),
+    FD(rh_prog, ctrl.gamma),
+    FD(rh_prog, ctrl.rate_max),
+    FD(rh_prog, ctrl.rate_min),
+    FD(rh_prog, ctrl.target),
+    FD(rh_prog, ctrl.lnrate),
+    FD(rh_prog, ctrl.lnslow),
+    FD(rh_prog, ctrl.eslow),
+    FD(rh_prog, ctrl.sigma_f),
+    FD(rh_prog, ctrl.e),
+    FD(rh_prog, ctrl.shifted),
+    FI(rh_prog, ctrl.motor),
+    FI(rh_prog, ctrl.changed),
+    FD(rh_prog, ctrl.ref),
     FI(rh_prog, ctrl.dir),
-    FD(rh_prog, osc.gamma0),   FD(rh_prog, osc.omega),    FL(rh_prog, osc.period),
-    FL(rh_prog, osc.cycles),   FL(rh_prog, osc.skip),     FL(rh_prog, osc.done),
-    FD(rh_prog, osc.cs1),      FD(rh_prog, osc.cc1),      FD(rh_prog, osc.cs3),
-    FD(rh_prog, osc.cc3),      FD(rh_prog, osc.cs5),      FD(rh_prog, osc.cc5),
-    FD(rh_prog, osc.csum),     FL(rh_prog, osc.ncycles),  FD(rh_prog, osc.sum_gp),
-    FD(rh_prog, osc.sum_gp2),  FD(rh_prog, osc.sum_gpp),  FD(rh_prog, osc.sum_gpp2),
-    FD(rh_prog, osc.s1),       FD(rh_prog, osc.c1),       FD(rh_prog, osc.s3),
-    FD(rh_prog, osc.c3),       FD(rh_prog, osc.s5),       FD(rh_prog, osc.c5),
+    FD(rh_prog, osc.gamma0),
+    FD(rh_prog, osc.omega),
+    FL(rh_prog, osc.period),
+    FL(rh_prog, osc.cycles),
+    FL(rh_prog, osc.skip),
+    FL(rh_prog, osc.done),
+    FD(rh_prog, osc.cs1),
+    FD(rh_prog, osc.cc1),
+    FD(rh_prog, osc.cs3),
+    FD(rh_prog, osc.cc3),
+    FD(rh_prog, osc.cs5),
+    FD(rh_prog, osc.cc5),
+    FD(rh_prog, osc.csum),
+    FL(rh_prog, osc.ncycles),
+    FD(rh_prog, osc.sum_gp),
+    FD(rh_prog, osc.sum_gp2),
+    FD(rh_prog, osc.sum_gpp),
+    FD(rh_prog, osc.sum_gpp2),
+    FD(rh_prog, osc.s1),
+    FD(rh_prog, osc.c1),
+    FD(rh_prog, osc.s3),
+    FD(rh_prog, osc.c3),
+    FD(rh_prog, osc.s5),
+    FD(rh_prog, osc.c5),
     FD(rh_prog, osc.ssum),
 };
 /* dwell[RH_SW_FLUID] and dwell[RH_SW_SOLID] as dwell_fluid.NAME and dwell_solid.NAME */
@@ -667,7 +699,8 @@ static void validate(ck *c, const rh_sim *s)
     qsort(key, (size_t)nl->npairs, sizeof *key, cmp_key);
     for (long k = 1; k < nl->npairs; k++)
         if (key[k] == key[k - 1]) {
-            const long a = (long)(key[k] / (unsigned long long)n), b = (long)(key[k] % (unsigned long long)n);
+            const long a = (long)(key[k] / (unsigned long long)n),
+                       b = (long)(key[k] % (unsigned long long)n);
             free(key);
             BAD("nlist lists the pair of slots %ld and %ld twice", a, b);
         }
@@ -679,9 +712,8 @@ static void validate(ck *c, const rh_sim *s)
     char cwhy[128];
     if ((g->kind == RH_PROG_STRESS || g->kind == RH_PROG_STRESS_RAMP) &&
         (rh_ctrl_check(&g->ctrl, cwhy, sizeof cwhy) < 0 || !isfinite(g->ctrl.lnrate) ||
-         !isfinite(g->ctrl.sigma_f) || !isfinite(g->ctrl.lnslow) ||
-         !isfinite(g->ctrl.eslow) || !(g->ctrl.ref >= 0 && isfinite(g->ctrl.ref)) ||
-         (g->ctrl.dir != 1 && g->ctrl.dir != -1)))
+         !isfinite(g->ctrl.sigma_f) || !isfinite(g->ctrl.lnslow) || !isfinite(g->ctrl.eslow) ||
+         !(g->ctrl.ref >= 0 && isfinite(g->ctrl.ref)) || (g->ctrl.dir != 1 && g->ctrl.dir != -1)))
         BAD("programme/ctrl invalid");
     if (g->kind == RH_PROG_OSCILLATE &&
         (g->osc.period < RH_OSC_MIN_STEPS || g->osc.done < 0 || !(g->osc.gamma0 > 0)))

@@ -404,8 +404,8 @@ static void plan(rh_h5md *r, unsigned what)
             "largest overlap / smaller radius of its pair", SRC_OBS_D, OBS(max_overlap));
     }
     if (what & RH_REC_POSITIONS) {
-        add(r, "particles/all/position", "d", "wrapped into the box [0, L)^2, index = tag",
-            SRC_POS, 0);
+        add(r, "particles/all/position", "d", "wrapped into the box [0, L)^2, index = tag", SRC_POS,
+            0);
         add(r, "particles/all/image", NULL,
             "periodic image (ix, iy): unwrapped position = position + ix edges[0] + iy edges[1]",
             SRC_IMAGE, 0);
@@ -494,14 +494,13 @@ static int write_species(hid_t g, const rh_view *v)
     hsize_t dims[1] = {(hsize_t)v->n};
     hid_t sp = H5Screate_simple(1, dims, NULL), d = H5I_INVALID_HID;
     char desc[160];
-    snprintf(desc, sizeof desc, "0: small disks (radius %.17g d), 1: large (radius %.17g d)",
-             lo, hi);
-    int ok =
-        sp >= 0 &&
-        (d = H5Dcreate2(g, "species", H5T_STD_I32LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)) >=
-            0 &&
-        H5Dwrite(d, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, sp_by_tag) >= 0 &&
-        rh_h5__attr_str(d, "description", desc) == 0;
+    snprintf(desc, sizeof desc, "0: small disks (radius %.17g d), 1: large (radius %.17g d)", lo,
+             hi);
+    int ok = sp >= 0 &&
+             (d = H5Dcreate2(g, "species", H5T_STD_I32LE, sp, H5P_DEFAULT, H5P_DEFAULT,
+                             H5P_DEFAULT)) >= 0 &&
+             H5Dwrite(d, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, sp_by_tag) >= 0 &&
+             rh_h5__attr_str(d, "description", desc) == 0;
     if (d >= 0 && H5Dclose(d) < 0) ok = 0;
     if (sp >= 0) H5Sclose(sp);
     free(sp_by_tag);
@@ -606,8 +605,8 @@ static int build(rh_h5md *r, const rh_sim *s, const rh_h5md_opts *o, unsigned wh
     for (int k = 0; k < r->nel && ok; k++) {
         elem *e = &r->el[k];
         TRY((g = mk_group(f, e->path)) >= 0, e->path);
-        int particle = e->src == SRC_POS || e->src == SRC_IMAGE || e->src == SRC_VEL ||
-                       e->src == SRC_OMEGA;
+        int particle =
+            e->src == SRC_POS || e->src == SRC_IMAGE || e->src == SRC_VEL || e->src == SRC_OMEGA;
         hid_t ft = e->src == SRC_OBS_L   ? H5T_STD_I64LE
                    : e->src == SRC_IMAGE ? H5T_STD_I32LE
                                          : H5T_IEEE_F64LE;
@@ -991,8 +990,8 @@ static int batch(rh_h5md *r)
     if (k > 0) {
         for (int i = 0; i < r->nel && ok; i++) {
             elem *e = &r->el[i];
-            hid_t mt = e->src == SRC_OBS_L || e->src == SRC_IMAGE ? H5T_NATIVE_INT64
-                                                                  : H5T_NATIVE_DOUBLE;
+            hid_t mt =
+                e->src == SRC_OBS_L || e->src == SRC_IMAGE ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE;
             ok = write_rows(e->value, e->rank, e->shape, at, k, mt, e->buf) == 0 &&
                  H5Dflush(e->value) >= 0;
         }

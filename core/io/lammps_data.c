@@ -91,7 +91,8 @@ int rh_lammps_write(const rh_sim *s, const char *path, char *why, size_t whylen)
         snprintf(why, whylen, "out of memory");
         return RH_ENOMEM;
     }
-    for (long i = 0; i < n; i++) slot[i] = -1;
+    for (long i = 0; i < n; i++)
+        slot[i] = -1;
     int perm = 1;
     for (long i = 0; i < n && perm; i++) {
         long t = v.tag[i];
@@ -101,7 +102,8 @@ int rh_lammps_write(const rh_sim *s, const char *path, char *why, size_t whylen)
             slot[t] = i;
     }
     if (!perm)
-        for (long i = 0; i < n; i++) slot[i] = i;
+        for (long i = 0; i < n; i++)
+            slot[i] = i;
 
     char *tmp = NULL;
     FILE *f = NULL;
@@ -120,8 +122,8 @@ int rh_lammps_write(const rh_sim *s, const char *path, char *why, size_t whylen)
             "phi %.17g offset %.17g gdot %.17g strain %.17g step %ld mass %s\n\n",
             p->phi, v.offset, v.gdot, o->strain, o->step, disc ? "disc" : "sphere");
     fprintf(f, "%ld atoms\n2 atom types\n\n", n);
-    fprintf(f, "0 %.17g xlo xhi\n0 %.17g ylo yhi\n-0.5 0.5 zlo zhi\n%.17g 0 0 xy xz yz\n\n", L,
-            L, xy);
+    fprintf(f, "0 %.17g xlo xhi\n0 %.17g ylo yhi\n-0.5 0.5 zlo zhi\n%.17g 0 0 xy xz yz\n\n", L, L,
+            xy);
     fprintf(f, "Atoms # sphere\n\n");
     const double rsplit = 0.5 * (p->r_small + p->r_large);
     for (long t = 0; t < n; t++) {
@@ -153,7 +155,8 @@ long rh_lammps_springs(const rh_sim *s)
 {
     if (!s->prepared || !s->nl.hx) return 0;
     long k = 0;
-    for (long q = 0; q < s->nl.npairs; q++) k += s->nl.hx[q] != 0.0 || s->nl.hy[q] != 0.0;
+    for (long q = 0; q < s->nl.npairs; q++)
+        k += s->nl.hx[q] != 0.0 || s->nl.hy[q] != 0.0;
     return k;
 }
 
@@ -302,7 +305,7 @@ int rh_lammps_write_input(const rh_sim *s, const char *path, const char *data, c
 /* reading */
 
 #define LD_LINE_MAX 1024
-#define LD_MAX_TOK 16
+#define LD_MAX_TOK  16
 /* the shortest Atoms line, "1 1 1 1 0 0 0\n": a header claiming more atoms than the file
  * can hold is refused before anything is allocated for them */
 #define LD_MIN_ATOM_LINE 14
@@ -314,9 +317,9 @@ typedef struct {
     char raw[LD_LINE_MAX + 2]; /* the line as read (CR/LF stripped) */
     char *tok[LD_MAX_TOK];     /* tokens before any '#' */
     int ntok;
-    const char *comment;       /* text after '#', or NULL */
+    const char *comment; /* text after '#', or NULL */
     char work[LD_LINE_MAX + 2];
-    long long size;            /* of the file (fstat), 0 when unknown */
+    long long size; /* of the file (fstat), 0 when unknown */
     char *why;
     size_t whylen;
 } ld_reader;
@@ -348,7 +351,8 @@ static int ld_next_line(ld_reader *r, int title)
         return RH_EIO;
     }
     if (!any) return 0;
-    while (len > 0 && r->raw[len - 1] == '\r') len--;
+    while (len > 0 && r->raw[len - 1] == '\r')
+        len--;
     r->raw[len] = '\0';
     r->lineno++;
 
@@ -364,8 +368,7 @@ static int ld_next_line(ld_reader *r, int title)
     char *save = NULL;
     for (char *t = strtok_r(r->work, " \t\r", &save); t; t = strtok_r(NULL, " \t\r", &save)) {
         if (r->ntok == LD_MAX_TOK) {
-            snprintf(r->why, r->whylen, "%.200s:%ld: too many words on a line", r->path,
-                     r->lineno);
+            snprintf(r->why, r->whylen, "%.200s:%ld: too many words on a line", r->path, r->lineno);
             return RH_EINVAL;
         }
         r->tok[r->ntok++] = t;
@@ -425,13 +428,32 @@ static int bad(ld_reader *r, const char *msg)
 /* A line starting a section, or NULL. */
 static const char *section_name(const ld_reader *r)
 {
-    static const char *const known[] = {
-        "Atoms", "Velocities", "Masses", "Ellipsoids", "Lines", "Triangles", "Bodies",
-        "Bonds", "Angles", "Dihedrals", "Impropers", "Pair Coeffs", "PairIJ Coeffs",
-        "Bond Coeffs", "Angle Coeffs", "Dihedral Coeffs", "Improper Coeffs",
-        "BondBond Coeffs", "BondAngle Coeffs", "MiddleBondTorsion Coeffs",
-        "EndBondTorsion Coeffs", "AngleTorsion Coeffs", "AngleAngleTorsion Coeffs",
-        "BondBond13 Coeffs", "AngleAngle Coeffs", NULL};
+    static const char *const known[] = {"Atoms",
+                                        "Velocities",
+                                        "Masses",
+                                        "Ellipsoids",
+                                        "Lines",
+                                        "Triangles",
+                                        "Bodies",
+                                        "Bonds",
+                                        "Angles",
+                                        "Dihedrals",
+                                        "Impropers",
+                                        "Pair Coeffs",
+                                        "PairIJ Coeffs",
+                                        "Bond Coeffs",
+                                        "Angle Coeffs",
+                                        "Dihedral Coeffs",
+                                        "Improper Coeffs",
+                                        "BondBond Coeffs",
+                                        "BondAngle Coeffs",
+                                        "MiddleBondTorsion Coeffs",
+                                        "EndBondTorsion Coeffs",
+                                        "AngleTorsion Coeffs",
+                                        "AngleAngleTorsion Coeffs",
+                                        "BondBond13 Coeffs",
+                                        "AngleAngle Coeffs",
+                                        NULL};
     if (r->ntok == 0 || !((r->tok[0][0] >= 'A' && r->tok[0][0] <= 'Z'))) return NULL;
     char name[64];
     size_t len = 0;
@@ -464,14 +486,16 @@ static int read_header(ld_reader *r, ld_header *h)
         snprintf(r->why, r->whylen, "%.200s: empty file", r->path);
         return RH_EINVAL;
     }
-    static const char *const topo[] = {"bonds", "angles", "dihedrals", "impropers",
-                                       "ellipsoids", "lines", "triangles", "bodies", NULL};
+    static const char *const topo[] = {"bonds", "angles",    "dihedrals", "impropers", "ellipsoids",
+                                       "lines", "triangles", "bodies",    NULL};
     for (;;) {
         rc = ld_next(r);
         if (rc < 0) return rc;
         if (rc == 0) {
-            snprintf(r->why, r->whylen, "%.200s: no Atoms section (truncated or not a LAMMPS "
-                     "data file)", r->path);
+            snprintf(r->why, r->whylen,
+                     "%.200s: no Atoms section (truncated or not a LAMMPS "
+                     "data file)",
+                     r->path);
             return r->lineno > 1 && h->have_atoms ? RH_EIO : RH_EINVAL;
         }
         if (r->ntok == 0) continue;
@@ -500,15 +524,15 @@ static int read_header(ld_reader *r, ld_header *h)
         } else if (n == 6 && strcmp(t[3], "xy") == 0 && strcmp(t[4], "xz") == 0 &&
                    strcmp(t[5], "yz") == 0) {
             if (h->have_tilt) return bad(r, "tilt factors given twice");
-            if (parse_real(t[0], &a) < 0 || parse_real(t[1], &b) < 0 ||
-                parse_real(t[2], &c) < 0)
+            if (parse_real(t[0], &a) < 0 || parse_real(t[1], &b) < 0 || parse_real(t[2], &c) < 0)
                 return bad(r, "bad tilt factors");
             h->tilt[0] = a, h->tilt[1] = b, h->tilt[2] = c, h->have_tilt = 1;
         } else {
             int ok = 0;
             for (int m = 0; topo[m]; m++) {
                 if ((n == 2 && strcmp(t[1], topo[m]) == 0) ||
-                    (n == 3 && strcmp(t[2], "types") == 0 && strncmp(t[1], topo[m], strlen(t[1])) == 0 &&
+                    (n == 3 && strcmp(t[2], "types") == 0 &&
+                     strncmp(t[1], topo[m], strlen(t[1])) == 0 &&
                      strlen(t[1]) + 1 == strlen(topo[m]))) {
                     if (parse_count(t[0], &cnt) < 0) return bad(r, "bad count");
                     if (cnt != 0)
@@ -623,8 +647,8 @@ static int read_file(rh_sim *s, ld_reader *r, ld_arrays *a)
         return bad(r, "header lacks the 'atoms' or 'atom types' line before the first section");
     for (int d = 0; d < 3; d++)
         if (!h.have_box[d]) {
-            snprintf(r->why, r->whylen, "%.200s: header lacks the %clo %chi line", r->path,
-                     'x' + d, 'x' + d);
+            snprintf(r->why, r->whylen, "%.200s: header lacks the %clo %chi line", r->path, 'x' + d,
+                     'x' + d);
             return RH_EINVAL;
         }
     const double Lx = h.hi[0] - h.lo[0], Ly = h.hi[1] - h.lo[1];
@@ -659,8 +683,7 @@ static int read_file(rh_sim *s, ld_reader *r, ld_arrays *a)
         return RH_EIO;
     }
     if (h.natoms != (long long)rh_sim_params(s)->n) {
-        snprintf(r->why, r->whylen,
-                 "%.200s holds %lld atoms but the sample has n=%ld", r->path,
+        snprintf(r->why, r->whylen, "%.200s holds %lld atoms but the sample has n=%ld", r->path,
                  h.natoms, rh_sim_params(s)->n);
         return RH_EINVAL;
     }
@@ -701,8 +724,8 @@ static int read_file(rh_sim *s, ld_reader *r, ld_arrays *a)
             got_pair = 1;
         } else if (strcmp(sec, "PairIJ Coeffs") == 0) {
             if (got_pairij) return bad(r, "second PairIJ Coeffs section");
-            if ((rc = skip_entries(r, h.ntypes * (h.ntypes + 1) / 2,
-                                   "the PairIJ Coeffs section")) < 0)
+            if ((rc = skip_entries(r, h.ntypes * (h.ntypes + 1) / 2, "the PairIJ Coeffs section")) <
+                0)
                 return rc;
             got_pairij = 1;
         } else {
@@ -710,7 +733,8 @@ static int read_file(rh_sim *s, ld_reader *r, ld_arrays *a)
                           "Velocities, Pair Coeffs, PairIJ Coeffs)");
         }
         rc = ld_next(r);
-        while (rc == 1 && r->ntok == 0) rc = ld_next(r);
+        while (rc == 1 && r->ntok == 0)
+            rc = ld_next(r);
         if (rc < 0) return rc;
         if (rc == 0) break;
         if (!section_name(r)) return bad(r, "more lines than the section's count");
@@ -743,9 +767,8 @@ static int read_file(rh_sim *s, ld_reader *r, ld_arrays *a)
         }
     }
     char w[256];
-    rc = rh_sim_set_configuration_le(s, Lx, h.tilt[0], a->x, a->y, a->rad,
-                                     got_vel ? a->vx : NULL, got_vel ? a->vy : NULL,
-                                     got_vel ? a->w : NULL, w, sizeof w);
+    rc = rh_sim_set_configuration_le(s, Lx, h.tilt[0], a->x, a->y, a->rad, got_vel ? a->vx : NULL,
+                                     got_vel ? a->vy : NULL, got_vel ? a->w : NULL, w, sizeof w);
     if (rc < 0) snprintf(r->why, r->whylen, "%.200s: %s", r->path, w);
     return rc;
 }

@@ -127,9 +127,8 @@ static inline int has_spring(const double *hx, const double *hy, long k)
  * friction the pairs out of contact that still hold a spring in opened[] (*nopen).  The
  * Lees-Edwards image is lees_edwards.h's rh_le_min_image, as everywhere (a fast path of its
  * own did not pay: lees_edwards.h). */
-static inline __attribute__((always_inline)) int find_contacts(const kctx *c, int friction,
-                                                               long k0, long k1,
-                                                               cand_t *restrict cand,
+static inline __attribute__((always_inline)) int find_contacts(const kctx *c, int friction, long k0,
+                                                               long k1, cand_t *restrict cand,
                                                                long *restrict opened, int *nopen)
 {
     const double *restrict x = c->x, *restrict y = c->y, *restrict rad = c->rad;
@@ -188,7 +187,8 @@ typedef struct {
 } cout_t;
 
 /* The frictionless contact law on the candidates. */
-static inline __attribute__((always_inline)) void normal_contacts(const kctx *c, conv_t cv, int parts,
+static inline __attribute__((always_inline)) void normal_contacts(const kctx *c, conv_t cv,
+                                                                  int parts,
                                                                   const cand_t *restrict cand,
                                                                   int nb, acc_t *restrict a)
 {
@@ -234,7 +234,8 @@ static inline __attribute__((always_inline)) void normal_contacts(const kctx *c,
  * give; a spring normal to the tangent is forgotten, as there), and the spring, its
  * increment and the capped force are the scalars s, ds, f_t along t.  The stored spring is
  * the vector s t.  The torque -a (n x F_t)_z is +a f_t. */
-static inline __attribute__((always_inline)) void frictional_contacts(const kctx *c, conv_t cv, int parts,
+static inline __attribute__((always_inline)) void frictional_contacts(const kctx *c, conv_t cv,
+                                                                      int parts,
                                                                       const cand_t *restrict cand,
                                                                       int nb, acc_t *restrict a)
 {
@@ -327,9 +328,8 @@ static inline __attribute__((always_inline)) void frictional_contacts(const kctx
 }
 
 /* One thread's part: pairs k0..k1 in chunks. */
-static inline __attribute__((always_inline)) void pair_range(const kctx *c, conv_t cv,
-                                                             int friction, int parts, long k0,
-                                                             long k1, acc_t *a)
+static inline __attribute__((always_inline)) void pair_range(const kctx *c, conv_t cv, int friction,
+                                                             int parts, long k0, long k1, acc_t *a)
 {
     /* The chunk's buffers at a fixed place in a page, whatever the caller's stack depth:
      * the same loop ran 5-8% faster or slower in the daemon's simulation thread than in
@@ -357,19 +357,23 @@ static inline __attribute__((always_inline)) void pair_range(const kctx *c, conv
     }
 }
 
-static const conv_t paper = {.reduced = 0, .torque_at_contact = 1, .slip_at_contact = 1,
-                             .cap_total = 1, .tdash = 0, .project = 0};
+static const conv_t paper = {.reduced = 0,
+                             .torque_at_contact = 1,
+                             .slip_at_contact = 1,
+                             .cap_total = 1,
+                             .tdash = 0,
+                             .project = 0};
 
 /* Dispatch: the paper's conventions with constant switches, anything else generic. */
 RH_CLONES static void run_range(const kctx *c, conv_t cv, int friction, long k0, long k1, acc_t *a)
 {
-    const int is_paper = cv.reduced == paper.reduced &&
-                         cv.torque_at_contact == paper.torque_at_contact &&
-                         cv.slip_at_contact == paper.slip_at_contact &&
-                         cv.cap_total == paper.cap_total && cv.tdash == paper.tdash &&
-                         cv.project == paper.project;
+    const int is_paper =
+        cv.reduced == paper.reduced && cv.torque_at_contact == paper.torque_at_contact &&
+        cv.slip_at_contact == paper.slip_at_contact && cv.cap_total == paper.cap_total &&
+        cv.tdash == paper.tdash && cv.project == paper.project;
     const int parts = c->ffx != c->fx;
-#define RH_PR(conv, fr) (parts ? pair_range(c, conv, fr, 1, k0, k1, a) : pair_range(c, conv, fr, 0, k0, k1, a))
+#define RH_PR(conv, fr)                                                                            \
+    (parts ? pair_range(c, conv, fr, 1, k0, k1, a) : pair_range(c, conv, fr, 0, k0, k1, a))
     if (friction) {
         if (is_paper)
             RH_PR(paper, 1);
@@ -406,13 +410,32 @@ void rh_contact_part(rh_sim *s, int t, int nth, double dth, rh_cacc *acc)
                        .tdash = p->gt > 0.0,
                        .project = p->spring == RH_SPRING_PROJECT};
     kctx c = {
-        .s = s, .x = s->x, .y = s->y, .rad = s->rad, .m = s->mass,
-        .vx = s->vex, .vy = s->vey, .w = s->wex,
-        .hvx = s->vx, .hvy = s->vy, .hw = s->w, /* may alias vx, vy, w: read only */
-        .start = nl->start, .own = nl->own, .nbr = nl->nbr, .hx = nl->hx, .hy = nl->hy,
-        .L = s->L, .off = s->offset, .shift = s->gdot * s->L,
-        .kn = p->kn, .gn = p->gn, .kt = p->kt, .gt = p->gt, .mu = p->mu,
-        .kt_inv = p->kt > 0 ? 1.0 / p->kt : 0.0, .dth = dth,
+        .s = s,
+        .x = s->x,
+        .y = s->y,
+        .rad = s->rad,
+        .m = s->mass,
+        .vx = s->vex,
+        .vy = s->vey,
+        .w = s->wex,
+        .hvx = s->vx,
+        .hvy = s->vy,
+        .hw = s->w, /* may alias vx, vy, w: read only */
+        .start = nl->start,
+        .own = nl->own,
+        .nbr = nl->nbr,
+        .hx = nl->hx,
+        .hy = nl->hy,
+        .L = s->L,
+        .off = s->offset,
+        .shift = s->gdot * s->L,
+        .kn = p->kn,
+        .gn = p->gn,
+        .kt = p->kt,
+        .gt = p->gt,
+        .mu = p->mu,
+        .kt_inv = p->kt > 0 ? 1.0 / p->kt : 0.0,
+        .dth = dth,
         .mid = p->veval == RH_VEVAL_PREDICT ? 0.5 * dth : 0.0,
     };
     const long lo = rh_part_slot(n, t, nth), hi = rh_part_slot(n, t + 1, nth);
@@ -475,7 +498,8 @@ void rh_contact_sum(rh_sim *s, int q, int np)
             if (!blk[b]) continue;
             const long e0 = b * RH_BLOCK > lo ? b * RH_BLOCK : lo;
             const long e1 = (b + 1) * RH_BLOCK < hi ? (b + 1) * RH_BLOCK : hi;
-            for (long i = e0; i < e1; i++) fx[i] += c[i], fy[i] += c[n + i], tq[i] += c[2 * n + i];
+            for (long i = e0; i < e1; i++)
+                fx[i] += c[i], fy[i] += c[n + i], tq[i] += c[2 * n + i];
         }
     }
 }
@@ -493,9 +517,11 @@ static void forces_work(void *arg, int t, int nth)
     forces_job *j = arg;
     const rh_nlist *nl = &j->s->nl;
     const int np = nl->nparts, q0 = nl->part_bnd[t], q1 = nl->part_bnd[t + 1];
-    for (int q = q0; q < q1; q++) rh_contact_part(j->s, q, np, j->dth, &j->part[q]);
+    for (int q = q0; q < q1; q++)
+        rh_contact_part(j->s, q, np, j->dth, &j->part[q]);
     rh_team_barrier(nl->team);
-    for (int q = q0; q < q1; q++) rh_contact_sum(j->s, q, np);
+    for (int q = q0; q < q1; q++)
+        rh_contact_sum(j->s, q, np);
 }
 
 static void contact_forces(rh_sim *s, double dth)

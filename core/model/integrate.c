@@ -298,7 +298,8 @@ static void step_work(void *arg, int t, int nth)
     mark(ph, RH_PH_BETWEEN, &c0);
     if (rc < 0) return;
     t0 = now();
-    for (int q = q0; q < q1; q++) rh_contact_part(s, q, np, s->p.dt, &j->acc[q]);
+    for (int q = q0; q < q1; q++)
+        rh_contact_part(s, q, np, s->p.dt, &j->acc[q]);
     busy += now() - t0;
     mark(ph, RH_PH_FORCE, &c0);
     rh_team_barrier(team);
@@ -332,7 +333,8 @@ static void balance(rh_nlist *nl)
         else if (nb > 1 && a + pa < 0.97 * b)
             nl->part_bnd[t + 1]++;
     }
-    for (int t = 0; t < nth; t++) nl->busy[8 * t] = 0;
+    for (int t = 0; t < nth; t++)
+        nl->busy[8 * t] = 0;
     nl->busy_steps = 0;
 }
 
@@ -360,7 +362,8 @@ int rh_integrate_step(rh_sim *s)
     drift_t dr[np];
     rh_cacc acc[np];
     kin_t kn[np];
-    for (int q = 0; q < np; q++) dr[q] = (drift_t){s->nl.dmax2, 0.0, 0.0, 0.0};
+    for (int q = 0; q < np; q++)
+        dr[q] = (drift_t){s->nl.dmax2, 0.0, 0.0, 0.0};
     double jump2 = 0.0;
     long jumper = -1;
     int rc = 0;
@@ -423,8 +426,7 @@ int rh_integrate_step(rh_sim *s)
     }
 
     if (!isfinite(o->pxx + o->pyy + o->pxy + o->ekin + o->erot + o->eel)) {
-        snprintf(s->trouble, sizeof s->trouble, "non-finite stress or energy at step %ld",
-                 s->step);
+        snprintf(s->trouble, sizeof s->trouble, "non-finite stress or energy at step %ld", s->step);
         return RH_EUNSTABLE;
     }
     if (o->max_overlap > 1.0) {

@@ -107,7 +107,8 @@ static int grow_pairs(rh_nlist *nl, long need)
 {
     if (need <= nl->cap) return 0;
     long cap = nl->cap ? nl->cap : 1024;
-    while (cap < need) cap *= 2;
+    while (cap < need)
+        cap *= 2;
     int32_t *nbr = realloc(nl->nbr, (size_t)cap * sizeof *nbr);
     if (!nbr) return RH_ENOMEM;
     nl->nbr = nbr;
@@ -154,7 +155,8 @@ static int carry_gather(rh_sim *s)
         nl->carry_hy = hy;
         nl->carry_cap = cap;
     }
-    for (long t = 0; t < n; t++) nl->carry_start[t + 1] += nl->carry_start[t];
+    for (long t = 0; t < n; t++)
+        nl->carry_start[t + 1] += nl->carry_start[t];
     /* fill using carry_start[t] as a moving cursor, then shift back */
     for (long i = 0; i < n; i++)
         for (long k = nl->start[i]; k < nl->start[i + 1]; k++)
@@ -167,7 +169,8 @@ static int carry_gather(rh_sim *s)
                 nl->carry_hx[pos] = sg * nl->hx[k];
                 nl->carry_hy[pos] = sg * nl->hy[k];
             }
-    for (long t = n; t > 0; t--) nl->carry_start[t] = nl->carry_start[t - 1];
+    for (long t = n; t > 0; t--)
+        nl->carry_start[t] = nl->carry_start[t - 1];
     nl->carry_start[0] = 0;
     return 0;
 }
@@ -204,7 +207,8 @@ static inline int cell_of(const rh_nlist *nl, double x, double y)
 static void permute_d(double *a, const long *perm, double *tmp, long n)
 {
     if (!a) return;
-    for (long i = 0; i < n; i++) tmp[i] = a[perm[i]];
+    for (long i = 0; i < n; i++)
+        tmp[i] = a[perm[i]];
     memcpy(a, tmp, (size_t)n * sizeof *a);
 }
 
@@ -215,15 +219,19 @@ static int sort_by_cell(rh_sim *s)
     long n = s->n, nc = (long)nl->ncx * nl->ncy;
     long *cs = nl->cell_start;
     memset(cs, 0, ((size_t)nc + 1) * sizeof *cs);
-    for (long i = 0; i < n; i++) cs[cell_of(nl, s->x[i], s->y[i]) + 1]++;
-    for (long c = 0; c < nc; c++) cs[c + 1] += cs[c];
+    for (long i = 0; i < n; i++)
+        cs[cell_of(nl, s->x[i], s->y[i]) + 1]++;
+    for (long c = 0; c < nc; c++)
+        cs[c + 1] += cs[c];
     /* stable placement with cs as the cursor, shifted back afterwards */
-    for (long i = 0; i < n; i++) s->perm[cs[cell_of(nl, s->x[i], s->y[i])]++] = i;
-    for (long c = nc; c > 0; c--) cs[c] = cs[c - 1];
+    for (long i = 0; i < n; i++)
+        s->perm[cs[cell_of(nl, s->x[i], s->y[i])]++] = i;
+    for (long c = nc; c > 0; c--)
+        cs[c] = cs[c - 1];
     cs[0] = 0;
     double *tmp = s->tmp;
-    double *arrays[] = {s->x,  s->y,   s->vx,   s->vy,   s->w,  s->fx, s->fy,
-                        s->tq, s->rad, s->mass, s->minv, s->iinv};
+    double *arrays[] = {s->x,  s->y,  s->vx,  s->vy,   s->w,    s->fx,
+                        s->fy, s->tq, s->rad, s->mass, s->minv, s->iinv};
     for (size_t a = 0; a < sizeof arrays / sizeof *arrays; a++)
         permute_d(arrays[a], s->perm, tmp, n);
     if (s->vex != s->vx) { /* predicted velocities are separate arrays, not aliases */
@@ -233,7 +241,8 @@ static int sort_by_cell(rh_sim *s)
     }
     long *lt = (long *)(void *)tmp; /* sizeof(long) == sizeof(double) on our targets */
     _Static_assert(sizeof(long) == sizeof(double), "tag permutation reuses tmp");
-    for (long i = 0; i < n; i++) lt[i] = s->tag[s->perm[i]];
+    for (long i = 0; i < n; i++)
+        lt[i] = s->tag[s->perm[i]];
     memcpy(s->tag, lt, (size_t)n * sizeof *s->tag);
     return 0;
 }
@@ -319,7 +328,8 @@ int rh_nlist_build(rh_sim *s)
             int seen[4], nseen = 0;
             for (int c = c0; c <= c1 && c <= c0 + 3; c++) {
                 int col = ((c % ncx) + ncx) % ncx, dup = 0;
-                for (int q = 0; q < nseen; q++) dup |= seen[q] == col;
+                for (int q = 0; q < nseen; q++)
+                    dup |= seen[q] == col;
                 if (dup) continue;
                 seen[nseen++] = col;
                 long cell = (long)row * ncx + col;
@@ -359,7 +369,8 @@ int rh_nlist_owners(rh_sim *s)
     if (nl->own_ok) return 0;
     if (grow_owners(nl, nl->npairs > 0 ? nl->npairs : 1) < 0) return RH_ENOMEM;
     for (long i = 0; i < s->n; i++)
-        for (long k = nl->start[i]; k < nl->start[i + 1]; k++) nl->own[k] = (int32_t)i;
+        for (long k = nl->start[i]; k < nl->start[i + 1]; k++)
+            nl->own[k] = (int32_t)i;
     nl->own_ok = 1;
     nl->blk_build = -1;
     return 0;
@@ -399,7 +410,8 @@ int rh_nlist_scratch(rh_sim *s, int nthreads)
     int *bnd = realloc(nl->part_bnd, (size_t)(nthreads + 1) * sizeof *bnd);
     if (!bnd) return RH_ENOMEM;
     nl->part_bnd = bnd;
-    for (int k = 0; k <= nthreads; k++) bnd[k] = np * k / nthreads;
+    for (int k = 0; k <= nthreads; k++)
+        bnd[k] = np * k / nthreads;
     double *busy = realloc(nl->busy, (size_t)nthreads * 8 * sizeof *busy);
     if (!busy) return RH_ENOMEM;
     nl->busy = busy;

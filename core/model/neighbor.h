@@ -20,7 +20,7 @@ typedef struct {
 rh_build_due rh_nlist_due_now(const rh_sim *s);
 int rh_nlist_due(const rh_build_due *b, double dmax2);
 int rh_nlist_history_enable(rh_sim *s, int on);
-int rh_nlist_owners(rh_sim *s);              /* derives own[] when !own_ok */
+int rh_nlist_owners(rh_sim *s);                /* derives own[] when !own_ok */
 int rh_nlist_scratch(rh_sim *s, int nthreads); /* buffers and team for nthreads threads */
 
 #endif

@@ -179,7 +179,7 @@ int rh_params_check(const rh_params *p, char *why, size_t whylen)
 {
     for (const rh_param_desc *d = table; d->name; d++) {
         const char *base = (const char *)p + d->offset;
-        double v = d->type == 'd' ? *(const double *)base
+        double v = d->type == 'd'   ? *(const double *)base
                    : d->type == 'l' ? (double)*(const long *)base
                                     : (double)*(const int *)base;
         if (!(v >= d->min && v <= d->max)) {
@@ -188,8 +188,7 @@ int rh_params_check(const rh_params *p, char *why, size_t whylen)
         }
     }
     if (p->r_small > p->r_large) {
-        snprintf(why, whylen, "r_small (%g) must not exceed r_large (%g)", p->r_small,
-                 p->r_large);
+        snprintf(why, whylen, "r_small (%g) must not exceed r_large (%g)", p->r_small, p->r_large);
         return RH_ERANGE;
     }
     return 0;
@@ -225,8 +224,8 @@ typedef struct preset {
 
 static const preset presets[] = {
     /* the paper's formulas as written: rheod's defaults (rh_params_default) */
-    {"literal", RH_MASS_DISC, RH_DASHPOT_PLAIN, RH_ARM_CONTACT, RH_COULOMB_TOTAL,
-     RH_VEVAL_PREDICT, RH_LEES_NOW, RH_SPRING_ROTATE, 0.5, 2.0 / 7.0, 0.0},
+    {"literal", RH_MASS_DISC, RH_DASHPOT_PLAIN, RH_ARM_CONTACT, RH_COULOMB_TOTAL, RH_VEVAL_PREDICT,
+     RH_LEES_NOW, RH_SPRING_ROTATE, 0.5, 2.0 / 7.0, 0.0},
     /* the model of LAMMPS 6 Dec 2012 .. 1 Jul 2013: set density and read_data give
      * 4/3 pi R^3 rho, fix nve/sphere 0.4 m R^2 (no disc keyword before Mar 2017),
      * gran/hooke/history multiplies gamma_n by m_eff, levers R_i, caps against the damped
@@ -242,8 +241,8 @@ static const preset presets[] = {
 };
 #define NPRESETS ((int)(sizeof presets / sizeof presets[0]))
 
-static const char *const preset_keys[] = {"mass", "inertia", "dashpot", "arm", "coulomb",
-                                          "veval", "lees", "spring", "kt", "gt", NULL};
+static const char *const preset_keys[] = {"mass", "inertia", "dashpot", "arm", "coulomb", "veval",
+                                          "lees", "spring",  "kt",      "gt",  NULL};
 static const char *const preset_names[] = {"literal", "lammps2013", "lammps2013-step", NULL};
 
 const char *const *rh_params_preset_keys(void)
@@ -264,8 +263,8 @@ int rh_params_preset(rh_params *p, const char *name, char *why, size_t whylen)
         const double kt = q->kt_per_kn * p->kn;
         const rh_param_desc *d = rh_params_find("kt");
         if (!(kt >= d->min && kt <= d->max)) {
-            snprintf(why, whylen, "preset %s: kt=2/7 kn=%.17g outside [%g, %g]", name, kt,
-                     d->min, d->max);
+            snprintf(why, whylen, "preset %s: kt=2/7 kn=%.17g outside [%g, %g]", name, kt, d->min,
+                     d->max);
             return RH_ERANGE;
         }
         p->mass_model = q->mass_model, p->dashpot = q->dashpot, p->arm = q->arm;
@@ -285,8 +284,8 @@ const char *rh_params_preset_of(const rh_params *p)
         const double kt = q->kt_per_kn * p->kn;
         if (p->mass_model == q->mass_model && p->dashpot == q->dashpot && p->arm == q->arm &&
             p->coulomb == q->coulomb && p->veval == q->veval && p->lees == q->lees &&
-            p->spring == q->spring &&
-            p->inertia == q->inertia && fabs(p->kt - kt) <= 1e-12 * kt && p->gt == q->gt)
+            p->spring == q->spring && p->inertia == q->inertia && fabs(p->kt - kt) <= 1e-12 * kt &&
+            p->gt == q->gt)
             return q->name;
     }
     return "custom";

@@ -78,7 +78,8 @@ static int fire(rh_sim *s, int max_iter, double ftol, double ovtol)
     /* the sample's own velocity arrays serve as the minimiser's: rebuilds permute them
      * with the particles, and the caller resets them afterwards */
     double *vx = s->vx, *vy = s->vy;
-    for (long i = 0; i < n; i++) vx[i] = vy[i] = 0.0;
+    for (long i = 0; i < n; i++)
+        vx[i] = vy[i] = 0.0;
     double dt = 0.05, alpha = 0.1;
     const double dtmax = 0.5;
     int npos = 0, it;
@@ -109,7 +110,8 @@ static int fire(rh_sim *s, int max_iter, double ftol, double ovtol)
             npos = 0;
             dt *= 0.5;
             alpha = 0.1;
-            for (long i = 0; i < n; i++) vx[i] = vy[i] = 0.0;
+            for (long i = 0; i < n; i++)
+                vx[i] = vy[i] = 0.0;
         }
         /* semi-implicit Euler with unit masses */
         double d2max = 0;
@@ -136,14 +138,14 @@ int rh_relax(rh_sim *s, int max_iter, double ftol)
     return fire(s, max_iter, ftol, 0.0);
 }
 
-
 /* Forces at the current state (contact + drag), so that the first half kick has f(t). */
 static void initial_forces(rh_sim *s)
 {
     s->nl.nbuild = 0;
     rh_nlist_build(s);
     if (s->vex != s->vx)
-        for (long i = 0; i < s->n; i++) s->vex[i] = s->vx[i], s->vey[i] = s->vy[i], s->wex[i] = s->w[i];
+        for (long i = 0; i < s->n; i++)
+            s->vex[i] = s->vx[i], s->vey[i] = s->vy[i], s->wex[i] = s->w[i];
     rh_contact_forces_setup(s);
     for (long i = 0; i < s->n; i++) {
         s->fx[i] -= s->p.zeta * (s->vx[i] - s->gdot * s->y[i]);
@@ -211,8 +213,8 @@ int rh_config_check(const rh_params *p, long n, double L, const double *x, const
 }
 
 int rh_sim_set_configuration(rh_sim *s, double L, const double *x, const double *y,
-                             const double *rad, const double *vx, const double *vy,
-                             const double *w, char *why, size_t whylen)
+                             const double *rad, const double *vx, const double *vy, const double *w,
+                             char *why, size_t whylen)
 {
     return rh_sim_set_configuration_le(s, L, 0.0, x, y, rad, vx, vy, w, why, whylen);
 }
@@ -252,7 +254,8 @@ int rh_sim_set_configuration_le(rh_sim *s, double L, double offset, const double
     }
     s->p.phi = area / (L * L);
     if (s->nl.hx)
-        for (long k = 0; k < s->nl.cap; k++) s->nl.hx[k] = s->nl.hy[k] = 0.0;
+        for (long k = 0; k < s->nl.cap; k++)
+            s->nl.hx[k] = s->nl.hy[k] = 0.0;
     initial_forces(s);
     s->prepared = 1;
     return 0;
@@ -290,8 +293,8 @@ int rh_sim_prepare(rh_sim *s, char *why, size_t whylen)
     for (long i = 0; i < n; i++) {
         /* large disks spread evenly over the tags (Bresenham), so any prefix keeps the
          * mixture's ratio; nlarge = floor(n f) in all */
-        int large = (long)floor((double)(i + 1) * p->frac_large) >
-                    (long)floor((double)i * p->frac_large);
+        int large =
+            (long)floor((double)(i + 1) * p->frac_large) > (long)floor((double)i * p->frac_large);
         s->tag[i] = i;
         set_masses(s, i, large ? p->r_large : p->r_small);
         s->x[i] = gsl_rng_uniform(rng) * L;
@@ -314,7 +317,8 @@ int rh_sim_prepare(rh_sim *s, char *why, size_t whylen)
         s->w[i] = 0.0;
     }
     if (s->nl.hx)
-        for (long k = 0; k < s->nl.cap; k++) s->nl.hx[k] = s->nl.hy[k] = 0.0;
+        for (long k = 0; k < s->nl.cap; k++)
+            s->nl.hx[k] = s->nl.hy[k] = 0.0;
     initial_forces(s);
     s->prepared = 1;
     return 0;
@@ -334,8 +338,8 @@ int rh_sim_set_phi(rh_sim *s, double phi, char *why, size_t whylen)
     double f = sqrt(s->p.phi / phi);
     double rlist = 2.0 * s->p.r_large + s->p.skin;
     if (s->L * f <= 2.0 * rlist) {
-        snprintf(why, whylen, "phi=%.6g makes the box (%.4g) too small for N=%ld", phi,
-                 s->L * f, s->n);
+        snprintf(why, whylen, "phi=%.6g makes the box (%.4g) too small for N=%ld", phi, s->L * f,
+                 s->n);
         return RH_ERANGE;
     }
     for (long i = 0; i < s->n; i++) {

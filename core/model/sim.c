@@ -18,8 +18,8 @@
 #define RH_NARRAYS 18
 static void particle_arrays(rh_sim *s, double **d[RH_NARRAYS])
 {
-    double **a[RH_NARRAYS] = {&s->x,   &s->y,   &s->vx,  &s->vy,   &s->w,    &s->fx,
-                              &s->fy,  &s->tq,  &s->ax,  &s->ay,   &s->rad,  &s->mass,
+    double **a[RH_NARRAYS] = {&s->x,    &s->y,    &s->vx,  &s->vy,  &s->w,   &s->fx,
+                              &s->fy,   &s->tq,   &s->ax,  &s->ay,  &s->rad, &s->mass,
                               &s->minv, &s->iinv, &s->vex, &s->vey, &s->wex, &s->tmp};
     memcpy(d, a, sizeof a);
 }
@@ -28,7 +28,8 @@ static void free_arrays(rh_sim *s)
 {
     double **d[RH_NARRAYS];
     particle_arrays(s, d);
-    for (int i = 0; i < RH_NARRAYS; i++) *d[i] = NULL;
+    for (int i = 0; i < RH_NARRAYS; i++)
+        *d[i] = NULL;
     free(s->slab);
     free(s->tag);
     free(s->perm);
@@ -123,7 +124,8 @@ int rh_sim_set_rate(rh_sim *s, double gdot, char *why, size_t whylen)
     }
     /* the particles keep their velocities relative to the flow */
     if (s->prepared)
-        for (long i = 0; i < s->n; i++) s->vx[i] += (gdot - s->gdot) * s->y[i];
+        for (long i = 0; i < s->n; i++)
+            s->vx[i] += (gdot - s->gdot) * s->y[i];
     s->gdot = gdot;
     return 0;
 }
@@ -172,8 +174,7 @@ int rh_sim_set_param(rh_sim *s, const char *key, const char *value, char *why, s
     int had_history = s->p.mu > 0;
     int was_half = s->p.veval == RH_VEVAL_HALF;
     s->p = np;
-    if ((np.mu > 0) != had_history && (rc = rh_nlist_history_enable(s, np.mu > 0)) < 0)
-        return rc;
+    if ((np.mu > 0) != had_history && (rc = rh_nlist_history_enable(s, np.mu > 0)) < 0) return rc;
     if ((np.veval == RH_VEVAL_HALF) != was_half) {
         if (np.veval == RH_VEVAL_HALF) {
             s->vex = s->vx, s->vey = s->vy, s->wex = s->w;
@@ -236,7 +237,8 @@ void rh_sim_profile_get(const rh_sim *s, rh_profile *out)
     out->steps = s->prof_steps;
     out->threads = s->prof_threads;
     for (int t = 0; t < RH_PROF_THREADS; t++)
-        for (int k = 0; k < RH_NPHASE; k++) out->t[t][k] = s->prof[t].t[k];
+        for (int k = 0; k < RH_NPHASE; k++)
+            out->t[t][k] = s->prof[t].t[k];
 }
 
 /* The processors this process may run on (its affinity mask; all online ones where the
@@ -256,7 +258,8 @@ int rh_sim_set_threads(rh_sim *s, int nthreads)
     if (nthreads < 1) nthreads = 1;
     if (nthreads > np) nthreads = np;
     /* the force buffers of the extra threads; without memory fewer threads run */
-    while (nthreads > 1 && rh_nlist_scratch(s, nthreads) < 0) nthreads--;
+    while (nthreads > 1 && rh_nlist_scratch(s, nthreads) < 0)
+        nthreads--;
     s->nthreads = nthreads;
     return s->nthreads;
 }
@@ -321,8 +324,8 @@ int rh_sim_prog_start(rh_sim *s, const rh_prog *prog, char *why, size_t whylen)
     rh_prog g = *prog;
     if (g.kind == RH_PROG_OSCILLATE) {
         const rh_osc *o = &g.osc;
-        if (!(o->period >= RH_OSC_MIN_STEPS && o->gamma0 > 0 && o->cycles >= 1 &&
-              o->skip >= 0 && o->skip < o->cycles && o->gamma0 * o->omega <= 10.0)) {
+        if (!(o->period >= RH_OSC_MIN_STEPS && o->gamma0 > 0 && o->cycles >= 1 && o->skip >= 0 &&
+              o->skip < o->cycles && o->gamma0 * o->omega <= 10.0)) {
             snprintf(why, whylen, "oscillation not set up, or its rate amplitude above 10");
             return RH_ERANGE;
         }

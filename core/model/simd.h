@@ -10,15 +10,15 @@
 #ifndef RH_SIMD_H
 #define RH_SIMD_H
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(RHEOD_NO_CLONES) && \
-    !defined(__SANITIZE_THREAD__) /* TSan runs no ifunc resolver */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) &&                             \
+    !defined(RHEOD_NO_CLONES) && !defined(__SANITIZE_THREAD__) /* TSan runs no ifunc resolver */
 #define RH_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define RH_CLONES
 #endif
 
 #ifdef _OPENMP
-#define RH_STR(x) #x
+#define RH_STR(x)        #x
 #define RH_SIMD(clauses) _Pragma(RH_STR(omp simd clauses))
 #else
 #define RH_SIMD(clauses)

@@ -80,11 +80,11 @@ struct rh_sim {
     double offset; /* Lees-Edwards image offset, kept in [0, L) */
     double gdot;
     long step;
-    double time, time_c;     /* Kahan-compensated sums */
+    double time, time_c; /* Kahan-compensated sums */
     double strain, strain_c;
-    double *x, *y, *vx, *vy, *w;  /* positions, lab velocities, angular velocities */
-    double *fx, *fy, *tq;         /* forces/torques of the last evaluation (needed by the kick) */
-    double *ax, *ay;              /* non-affine displacement since the last list build */
+    double *x, *y, *vx, *vy, *w; /* positions, lab velocities, angular velocities */
+    double *fx, *fy, *tq;        /* forces/torques of the last evaluation (needed by the kick) */
+    double *ax, *ay;             /* non-affine displacement since the last list build */
     double *rad, *mass, *minv, *iinv;
     long *tag;
     rh_nlist nl;

@@ -71,7 +71,8 @@ static void *work(void *p)
              * has published the work (both sides are sequentially consistent) */
             pthread_mutex_lock(&t->mu);
             atomic_fetch_add(&t->sleepers, 1);
-            while (atomic_load(&t->gen) == seen) pthread_cond_wait(&t->cv, &t->mu);
+            while (atomic_load(&t->gen) == seen)
+                pthread_cond_wait(&t->cv, &t->mu);
             atomic_fetch_sub(&t->sleepers, 1);
             pthread_mutex_unlock(&t->mu);
             spins = 0;
@@ -123,7 +124,8 @@ void rh_team_free(rh_team *t)
     pthread_mutex_lock(&t->mu);
     pthread_cond_broadcast(&t->cv);
     pthread_mutex_unlock(&t->mu);
-    for (int k = 1; k < t->n; k++) pthread_join(t->th[k], NULL);
+    for (int k = 1; k < t->n; k++)
+        pthread_join(t->th[k], NULL);
     pthread_cond_destroy(&t->cv);
     pthread_mutex_destroy(&t->mu);
     free(t->th), free(t->w), free(t);
@@ -142,7 +144,8 @@ void rh_team_run(rh_team *t, void (*fn)(void *arg, int tid, int nth), void *arg)
     wake(t);
     fn(arg, 0, t->n);
     int spins = 0;
-    while (atomic_load_explicit(&t->done, memory_order_acquire) < t->n - 1) wait_turn(&spins);
+    while (atomic_load_explicit(&t->done, memory_order_acquire) < t->n - 1)
+        wait_turn(&spins);
 }
 
 void rh_team_barrier(rh_team *t)
@@ -153,6 +156,7 @@ void rh_team_barrier(rh_team *t)
         atomic_fetch_add_explicit(&t->bgen, 1, memory_order_release);
     } else {
         int spins = 0;
-        while (atomic_load_explicit(&t->bgen, memory_order_acquire) == g) wait_turn(&spins);
+        while (atomic_load_explicit(&t->bgen, memory_order_acquire) == g)
+            wait_turn(&spins);
     }
 }

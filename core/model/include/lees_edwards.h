@@ -14,12 +14,12 @@
  *     (rh_le_offset_advance).
  * The callers: state.h's rh_le_image (the sample's image: every pair loop of the model,
  * the force loop's first pass included), neighbor.c's cell stencil (rh_le_cross_x),
- * integrate.c's wrap and offset, analysis/corr.c's pair distances (rh_le_min_image_any).  The force loop had a
- * fast path of its own (the x wrap inside the rare sheared branch); it gave the same bits
- * (tests/test_lees_edwards.c keeps it as the check) and did not pay: at N = 2500, mu = 1,
- * one thread, 40000 steps, 1.68 CPU s with it against 1.66 s with rh_le_min_image, five
- * rounds each, interleaved (rheod-bench speed, on a shared 2-core VM).  Pure functions of their arguments: the model's
- * public header, which analysis/ uses too. */
+ * integrate.c's wrap and offset, analysis/corr.c's pair distances (rh_le_min_image_any).  The force
+ * loop had a fast path of its own (the x wrap inside the rare sheared branch); it gave the same
+ * bits (tests/test_lees_edwards.c keeps it as the check) and did not pay: at N = 2500, mu = 1, one
+ * thread, 40000 steps, 1.68 CPU s with it against 1.66 s with rh_le_min_image, five rounds each,
+ * interleaved (rheod-bench speed, on a shared 2-core VM).  Pure functions of their arguments: the
+ * model's public header, which analysis/ uses too. */
 #ifndef RH_LEES_EDWARDS_H
 #define RH_LEES_EDWARDS_H
 
@@ -53,8 +53,7 @@ static inline double rh_le_min_image(double L, double off, double shift, double 
 /* The same for separations of any size in x (positions not wrapped into the box, offsets
  * not taken into [0, L): analysis/corr.c's contract): the x wrap is a rounding of dx / L
  * to the nearest integer instead of two conditional ones; |dy| must still be below 3L/2. */
-static inline double rh_le_min_image_any(double L, double off, double shift, double *dx,
-                                         double *dy)
+static inline double rh_le_min_image_any(double L, double off, double shift, double *dx, double *dy)
 {
     double dvx = 0.0;
     if (*dy > 0.5 * L) {

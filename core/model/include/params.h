@@ -16,37 +16,40 @@ enum rh_mass_model { RH_MASS_DISC = 0, RH_MASS_SPHERE = 1 };      /* pi R^2 rho 
 enum rh_dashpot { RH_DASHPOT_PLAIN = 0, RH_DASHPOT_REDUCED = 1 }; /* gamma_n | gamma_n m_eff */
 /* lever of torque and slip: R_i - delta/2 | R_i | torque R_i - delta/2, slip R_i */
 enum rh_arm { RH_ARM_CONTACT = 0, RH_ARM_RADIUS = 1, RH_ARM_GRANULAR = 2 };
-enum rh_coulomb { RH_COULOMB_TOTAL = 0, RH_COULOMB_ELASTIC = 1 }; /* |F_n| incl. dashpot | k_n delta */
-enum rh_veval { RH_VEVAL_PREDICT = 0, RH_VEVAL_HALF = 1 };        /* see integrate.c */
+enum rh_coulomb {
+    RH_COULOMB_TOTAL = 0,
+    RH_COULOMB_ELASTIC = 1
+};                                                         /* |F_n| incl. dashpot | k_n delta */
+enum rh_veval { RH_VEVAL_PREDICT = 0, RH_VEVAL_HALF = 1 }; /* see integrate.c */
 enum rh_lees { RH_LEES_NOW = 0, RH_LEES_LAMMPS = 1 }; /* offset of t+dt | of t (one step late) */
 /* the tangential spring carried into the new tangent plane: rotated, its length kept
  * (LAMMPS pair granular) | projected, losing |xi| (1 - cos dtheta) (gran/hooke/history) */
 enum rh_spring { RH_SPRING_ROTATE = 0, RH_SPRING_PROJECT = 1 };
 
 typedef struct rh_params {
-    long n;          /* number of disks */
-    double phi;      /* area fraction sum(pi R_i^2) / L^2 */
-    double r_small;  /* radius of the small disks */
-    double r_large;  /* radius of the large disks */
+    long n;            /* number of disks */
+    double phi;        /* area fraction sum(pi R_i^2) / L^2 */
+    double r_small;    /* radius of the small disks */
+    double r_large;    /* radius of the large disks */
     double frac_large; /* fraction of large disks (0.5: 50:50) */
-    double density;  /* 2D mass density rho */
-    double kn;       /* normal spring constant */
-    double gn;       /* normal dashpot gamma_n */
-    double kt;       /* tangential spring constant */
-    double gt;       /* tangential dashpot (0 in the paper) */
-    double mu;       /* Coulomb friction coefficient; 0 switches the tangential force off */
-    double zeta;     /* drag coefficient towards the affine flow */
-    double dt;       /* time step */
-    double skin;     /* Verlet-list skin */
-    double inertia;  /* moment of inertia I = inertia * m R^2 */
-    long seed;       /* seed of the preparation */
-    int mass_model;  /* enum rh_mass_model */
-    int dashpot;     /* enum rh_dashpot */
-    int arm;         /* enum rh_arm */
-    int coulomb;     /* enum rh_coulomb */
-    int veval;       /* enum rh_veval */
-    int lees;        /* enum rh_lees */
-    int spring;      /* enum rh_spring */
+    double density;    /* 2D mass density rho */
+    double kn;         /* normal spring constant */
+    double gn;         /* normal dashpot gamma_n */
+    double kt;         /* tangential spring constant */
+    double gt;         /* tangential dashpot (0 in the paper) */
+    double mu;         /* Coulomb friction coefficient; 0 switches the tangential force off */
+    double zeta;       /* drag coefficient towards the affine flow */
+    double dt;         /* time step */
+    double skin;       /* Verlet-list skin */
+    double inertia;    /* moment of inertia I = inertia * m R^2 */
+    long seed;         /* seed of the preparation */
+    int mass_model;    /* enum rh_mass_model */
+    int dashpot;       /* enum rh_dashpot */
+    int arm;           /* enum rh_arm */
+    int coulomb;       /* enum rh_coulomb */
+    int veval;         /* enum rh_veval */
+    int lees;          /* enum rh_lees */
+    int spring;        /* enum rh_spring */
 } rh_params;
 
 /* Which parts of the state a parameter change invalidates. */
@@ -59,9 +62,9 @@ typedef struct rh_param_desc {
     const char *name;
     int type; /* 'd' double, 'l' long, 'e' enum (int) */
     size_t offset;
-    double min, max;     /* inclusive valid range (for enums: 0..count-1) */
+    double min, max;          /* inclusive valid range (for enums: 0..count-1) */
     const char *const *names; /* enum value names, NULL-terminated */
-    int scope;           /* RH_PARAM_LIVE or RH_PARAM_PREPARE */
+    int scope;                /* RH_PARAM_LIVE or RH_PARAM_PREPARE */
     const char *unit;
     const char *help;
 } rh_param_desc;

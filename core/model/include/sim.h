@@ -67,16 +67,16 @@ enum rh_prog_kind {
 
 /* The driving programme in progress (part of the checkpointed state). */
 typedef struct rh_prog {
-    int kind;         /* enum rh_prog_kind */
-    int until;        /* enum rh_until */
-    double amount;    /* steps, strain or time the programme lasts */
-    long start_step;  /* where it began */
+    int kind;        /* enum rh_prog_kind */
+    int until;       /* enum rh_until */
+    double amount;   /* steps, strain or time the programme lasts */
+    long start_step; /* where it began */
     double start_strain, start_time;
-    double from, to;  /* ramp end points (shear rates; stresses for STRESS_RAMP) */
-    int logramp;      /* 1: geometric interpolation in the rate (the stress) */
-    rh_ctrl ctrl;     /* STRESS, STRESS_RAMP: the motor */
-    rh_osc osc;       /* OSCILLATE: the waveform and the moduli; kept after the programme
-                       * ends, until the next one starts */
+    double from, to; /* ramp end points (shear rates; stresses for STRESS_RAMP) */
+    int logramp;     /* 1: geometric interpolation in the rate (the stress) */
+    rh_ctrl ctrl;    /* STRESS, STRESS_RAMP: the motor */
+    rh_osc osc;      /* OSCILLATE: the waveform and the moduli; kept after the programme
+                      * ends, until the next one starts */
 } rh_prog;
 
 /* "idle", "run", "ramp", "stress", "stress-ramp", "oscillate" */
@@ -96,8 +96,8 @@ int rh_sim_prepared(const rh_sim *s);
  * velocities may be NULL (affine flow), w NULL (zero).  Time, strain, step and the image
  * offset restart at zero; springs start at zero.  The sample becomes prepared. */
 int rh_sim_set_configuration(rh_sim *s, double L, const double *x, const double *y,
-                             const double *rad, const double *vx, const double *vy,
-                             const double *w, char *why, size_t whylen);
+                             const double *rad, const double *vx, const double *vy, const double *w,
+                             char *why, size_t whylen);
 /* The same in a sheared box: the image of the box above is shifted by +offset in x (a
  * LAMMPS tilt xy; any finite value, reduced modulo L into [0, L), the range the integrator
  * keeps it in).  Positions outside [0, L) in y come in through the Lees-Edwards boundary
@@ -169,8 +169,16 @@ int rh_sim_set_threads(rh_sim *s, int nthreads);
  * the others' forces; KICK: drag, second half kick (with threads: and the sum of the
  * force buffers).  STEP, thread 0 only: all of rh_sim_step (what is not in thread 0's
  * phases is the hand-over to the team and back, and the step's observables). */
-enum { RH_PH_DRIFT, RH_PH_WAIT_DRIFT, RH_PH_BETWEEN, RH_PH_FORCE, RH_PH_WAIT_FORCE, RH_PH_KICK,
-       RH_PH_STEP, RH_NPHASE };
+enum {
+    RH_PH_DRIFT,
+    RH_PH_WAIT_DRIFT,
+    RH_PH_BETWEEN,
+    RH_PH_FORCE,
+    RH_PH_WAIT_FORCE,
+    RH_PH_KICK,
+    RH_PH_STEP,
+    RH_NPHASE
+};
 #define RH_PROF_THREADS 8 /* threads beyond are not timed */
 typedef struct {
     long steps;
