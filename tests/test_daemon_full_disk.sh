@@ -55,9 +55,11 @@ dl_cmd a "load a.h5"
 dl_check "the checkpoint that fitted loads" dl_prefix "$DL_REPLY" "ok file=a.h5"
 
 # a recording that fills the disk (positions of 2000 disks every step), with a.h5 gone:
-# its batch does not fit the space left
+# its batch does not fit the space left.  Not what=all: the recorder reserves twice a first
+# frame of every element up front (h5md.c, reserve), and with the periodic images and the
+# velocities that no longer fits 512 KiB, so `record start` itself is refused
 rm -f "$(in_ns a.h5)"
-dl_cmd a "record start r.h5 every=1 what=all"
+dl_cmd a "record start r.h5 every=1 what=stress,energy,positions"
 dl_check "record start" dl_prefix "$DL_REPLY" "ok file=r.h5"
 dl_cmd a "run steps=400"
 stopped=
