@@ -45,7 +45,14 @@ function(rheod_test_timeout name)
       set(timeout 60)
     endif()
   endif()
-  set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout})
+  # the measured time is also the COST ctest orders by: the long tests start first, so under
+  # -j2 they run beside the short ones instead of alone at the end (a fresh clone has no
+  # CTestCostData yet; without this test_slurm, the last by name, ran alone for 6 min)
+  if(at GREATER_EQUAL 0)
+    set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} COST ${secs})
+  else()
+    set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout})
+  endif()
 endfunction()
 file(GLOB RHEOD_C_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
 foreach(src ${RHEOD_C_TESTS})
@@ -76,7 +83,7 @@ endif()
 # test_slurm starts a private Slurm (as root; it installs slurm-wlm and munge when missing):
 # where it cannot, it says so and exits 77, which ctest counts as skipped
 if(TEST test_slurm)
-  set_tests_properties(test_slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+  set_tests_properties(test_slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 COST 300)
 endif()
 # needs a tmpfs mounted in a user namespace (unshare -rm); says so and exits 77 without one
 set_tests_properties(test_daemon_full_disk PROPERTIES SKIP_RETURN_CODE 77)
