@@ -28,7 +28,8 @@ set(RHEOD_TEST_SECONDS
     test_daemon_slow 20             test_daemon_stalled 216         test_daemon_stream 3
     test_daemon_stress 11           test_daemon_tcp 3               test_docs_in_step 3
     test_python_client 7            test_rheoctl 8                  test_rheoctl_fake 6
-    test_rheometer_osc 32           test_rheometer_tests 19         test_series_tool 3)
+    test_rheometer_osc 32           test_rheometer_tests 19         test_seed_check 1
+    test_series_tool 3)
 set(rheod_test_scale 10)
 if(RHEOD_SANITIZE)
   set(rheod_test_scale 50)
