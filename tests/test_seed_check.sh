@@ -38,18 +38,18 @@ near() {
             found = 1 }
         END { exit found ? 0 : 1 }' "$1"
 }
-HDR='id\tphi\trate\tn\tseed\tparams\tsigma\tsigma_err\tp\tp_err\tmu_eff\tmu_eff_err\n'
+HDR=$'id\tphi\trate\tn\tseed\tparams\tsigma\tsigma_err\tp\tp_err\tmu_eff\tmu_eff_err'
 
 # ---- the analytic case
 mkdir -p "$tmp/a" "$tmp/b"
 {
-    printf "$HDR"
+    printf '%s\n' "$HDR"
     for s in 1 2 3 4; do
         printf 'phi0.80_rate1e-5_n100_seed%s_dt0.19\t0.80\t1.01e-5\t100\t%s\tdt=0.19 mu=1\t%s\t1\t%s\t0.5\t0.3\t0.01\n' $s $s $s $((2 * s))
     done
 } > "$tmp/a/results.tsv"
 {
-    printf "$HDR"
+    printf '%s\n' "$HDR"
     for s in 1 2 3 4; do
         printf 'phi0.8_rate1e-5_n100_seed%s_dt0.0475\t0.8\t1.0e-5\t100\t%s\tmu=1 dt=0.0475\t%s\t1\t%s\t0.5\tnan\t0.01\n' $s $s $((s + 1)) $((2 * s))
     done

@@ -53,7 +53,7 @@ while [ $# -gt 0 ]; do
 done
 [ ${#DIRS[@]} -ge 1 ] || die "usage: seed-check.sh DIR [DIR ...] [--out OUTDIR] [--vary KEY] [--min-seeds K] (--help for more)"
 [[ $VARY =~ ^[A-Za-z_][A-Za-z0-9_]*$ ]] || die "--vary: a parameter name (dt, mu, ...), not '$VARY'"
-[[ $MINSEEDS =~ ^[0-9]+$ ]] && [ "$MINSEEDS" -ge 2 ] || die "--min-seeds: a whole number >= 2, not '$MINSEEDS'"
+{ [[ $MINSEEDS =~ ^[0-9]+$ ]] && [ "$MINSEEDS" -ge 2 ]; } || die "--min-seeds: a whole number >= 2, not '$MINSEEDS'"
 for d in "${DIRS[@]}"; do
     [ -d "$d" ] || die "no directory $d"
     [ -f "$d/results.tsv" ] || die "$d/results.tsv is missing: run $CAMPAIGN_LIB_DIR/collect.sh $d first"
