@@ -244,6 +244,32 @@ is "coexistence: histograms normalised (sum density*width = 1)" awk -F'\t' '
     FNR > 1 { s[FILENAME] += $5 * ($3 - $2) }
     END { for (f in s) if ((s[f] - 1) ^ 2 > 1e-6) exit 1 }' "$tmp"/co/hist-*.tsv
 is "coexistence: best.txt names a rate" grep -q "^gdot=" "$tmp/co/best.txt"
+is "coexistence: get-hist's verdict in scan.tsv (bimodal 0 or 1, dip_sig a number)" awk -F'\t' '
+    NR == 1 { ok = ($10 == "bimodal" && $11 == "dip_sig"); next }
+    { if (!($10 == "0" || $10 == "1") || $11 !~ /^[-+0-9.eE]+$/) ok = 0 }
+    END { exit !ok }' "$tmp/co/scan.tsv"
+
+# --phis: a hunt at each area fraction, each on a new sample, and the best (phi, rate) of all
+RHEOCTL=$R timeout 60 bash "$SRC/client/protocols/coexistence-hunt.sh" --socket "$S" \
+    --n 200 --phis 0.78,0.8 --rates "1e-2 3e-3" --skip-strain 0.05 --window-strain 0.2 \
+    --refine 0 --out "$tmp/coh" > "$tmp/out" 2> "$tmp/err"
+report $? "coexistence-hunt.sh --phis 0.78,0.8: 2 rates each"
+is "coexistence --phis: a scan per phi, at its phi (the daemon at phi 0.8 after the last)" bash -c "
+    [ \$(tail -n +2 '$tmp/coh/phi0.78/scan.tsv' | wc -l) = 2 ] && [ \$(tail -n +2 '$tmp/coh/phi0.8/scan.tsv' | wc -l) = 2 ] &&
+    '$R' status --get phi | awk '{ exit !(\$1 > 0.7999 && \$1 < 0.8001) }'"
+is "coexistence --phis: hunt.tsv holds the 4 (phi, rate), distinct samples per phi" awk -F'\t' '
+    NR > 1 { n++; m[$1] = m[$1] " " $5 }
+    END { exit !(n == 4 && ("0.78" in m) && ("0.8" in m) && m["0.78"] != m["0.8"]) }' "$tmp/coh/hunt.tsv"
+is "coexistence --phis: best.txt is the row of hunt.tsv ranked first (bimodal, then BC)" awk -F'\t' '
+    NR == FNR { if (FNR > 1) { s = ($10 ~ /^[-+0-9.eE]+$/ ? $10 : $9) + ($11 == "1" ? 10 : 0)
+                if (!k || s > best) { best = s; want = "phi=" $1 " gdot=" $2 " "; k = 1 } }; next }
+    { got = $0 }
+    END { exit !(index(got, want) == 1) }' "$tmp/coh/hunt.tsv" "$tmp/coh/best.txt"
+RHEOCTL=$R timeout 20 bash "$SRC/client/protocols/coexistence-hunt.sh" --socket "$S" \
+    --phis 0.78,0.8 --no-prepare --out "$tmp/coh2" > "$tmp/out" 2> "$tmp/err"
+st=$?
+is "coexistence --phis with --no-prepare: refused (exit $st), nothing run" bash -c "
+    [ $st != 0 ] && grep -q 'new sample at each area fraction' '$tmp/err' && [ ! -e '$tmp/coh2/hunt.tsv' ]"
 
 # ---- a daemon that dies under a client ----
 run run forever

@@ -8,6 +8,7 @@
 #                            [--refine 4] [--rounds 1] [--hist auto|daemon|awk]
 #                            [--switch-strain S] [--no-switches]
 #                            [--param KEY=VALUE]... [--no-prepare] [--out DIR]
+#                            [--phis "0.7935 0.795"]
 #
 # A new sample (unless --no-prepare), then for each rate of the scan, highest first:
 #   set-rate GDOT; run strain=SKIP; wait; reset-stats       the transient
@@ -31,14 +32,21 @@
 #                                   time, the mean dwell strain and time of each state
 # A rate whose window is not bimodal gets nan there.
 #
+# The most bimodal rate: of the windows get-hist calls bimodal (two maxima of its fitted
+# mixture and a dip between them that is significant in independent samples) the one with
+# the largest BC, else the largest BC.  With --phis (a list, blanks or commas) the hunt runs
+# at each area fraction in turn, each on a new sample, into DIR/phiPHI/ (the files below),
+# and ranks every (phi, rate) of them the same way: the coexistence window in phi and rate.
+#
 # --hist daemon takes the histogram and BC from rheod's get-hist (its samples: every step
 # of the window), --hist awk computes both here from the streamed series (one record per
 # dstrain), auto (the default) uses get-hist when rheod has it. Both BCs are in scan.tsv
 # whenever both exist.
 #
 # Output in DIR (default coexistence-phiPHI):
-#   scan.tsv              gdot n dropped mean sd skew kurt bc bc_daemon (mean, sd of ln
-#                         sigma unless --lin; bc_daemon nan without get-hist)
+#   scan.tsv              gdot n dropped mean sd skew kurt bc bc_daemon bimodal dip_sig
+#                         (mean, sd of ln sigma unless --lin; bc_daemon, get-hist's
+#                         verdict bimodal and its dip_sig: nan without get-hist)
 #   series-GDOT.tsv       the stress stream of each rate's window (step time strain gdot
 #                         sxy p n1)
 #   hist-GDOT.tsv         sigma lo hi count density density_ln err: density per unit
@@ -51,6 +59,11 @@
 #   best.txt              the most bimodal rate and its statistics
 #   coexistence.gp, coexistence.png   P(sigma) at the most bimodal rate (its scanned
 #                         neighbours faint), its stress-strain series, and BC(gdot)
+# and with --phis, in DIR (default coexistence-hunt):
+#   phiPHI/               the files above, for each area fraction
+#   hunt.tsv              phi, then scan.tsv's columns: every (phi, rate) measured
+#   best.txt              the most bimodal (phi, rate) of all, and its statistics
+#   hunt.gp, hunt.png     BC(gdot) at each phi, the windows called bimodal filled
 set -euo pipefail
 . "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
@@ -68,12 +81,14 @@ HIST=auto
 SWITCHES=1
 SWITCH_STRAIN=
 PREPARE=1
+PHIS=
 PARAMS=()
 OUT=
 
 # the options (parse_options in common.sh); defaults above, checks below
 OPTIONS=(
     "--phi           PHI"
+    "--phis          PHIS"
     "--n             N"
     "--rates         RATES"
     "--skip-strain   SKIP"
@@ -92,7 +107,14 @@ OPTIONS=(
 )
 parse_options "$@"
 case $HIST in auto | daemon | awk) ;; *) die "--hist is auto, daemon or awk, not $HIST" ;; esac
-OUT=${OUT:-coexistence-phi$PHI}
+if [ -n "$PHIS" ]; then
+    PHIS=${PHIS//,/ }
+    [ "$PREPARE" = 1 ] || die "--phis needs a new sample at each area fraction: not with --no-prepare"
+    for p in $(words "$PHIS"); do is_number "$p" || die "--phis: area fractions (0.7935 0.795 or 0.7935,0.795), not '$p'"; done
+    OUT=${OUT:-coexistence-hunt}
+else
+    OUT=${OUT:-coexistence-phi$PHI}
+fi
 DSTRAIN=${DSTRAIN:-$(awk -v w="$WINDOW" 'BEGIN { printf "%.6g", w / 2000 }')}
 SWITCH_STRAIN=${SWITCH_STRAIN:-$WINDOW}
 mkdir -p "$OUT"
@@ -112,8 +134,6 @@ if [ "$SWITCHES" = 1 ] && ! ctl_try help set-switch > /dev/null 2>&1; then
     SWITCHES=0
     say "rheod has no set-switch: no switching statistics"
 fi
-setup_sample
-say "phi=$PHI n=$N: window $WINDOW strain, a record every $DSTRAIN, $BINS $MODE bins ($HIST)"
 
 # Moments, Sarle's BC and the histogram of the sxy column of a series file, given twice
 # (pass 1: count, mean, range; pass 2: central moments, bin counts). Prints "n=..
@@ -172,7 +192,9 @@ ANALYSE='
         }
     }'
 
-# daemon_hist GDOT: get-hist's table as hist-GDOT.tsv (same columns), its BC on stdout.
+# daemon_hist GDOT: get-hist's table as hist-GDOT.tsv (same columns); its BC, its verdict
+# (bimodal: two maxima of the fitted mixture and a significant dip between them) and the
+# dip's significance on stdout, "nan" for what it does not give.
 daemon_hist() {
     local reply
     local log=()
@@ -188,7 +210,8 @@ daemon_hist() {
             xc = ("centre" in c) ? c["centre"] : ("center" in c) ? c["center"] : 1
             dc = ("density" in c) ? c["density"] : 2
             print "sigma\tlo\thi\tcount\tdensity\tdensity_ln\terr" > out
-            print ("bc" in v) ? v["bc"] : "nan"
+            print (("bc" in v) ? v["bc"] : "nan"), (("bimodal" in v) ? v["bimodal"] : "nan"), \
+                (("dip_sig" in v) ? v["dip_sig"] : "nan")
             next
         }
         {
@@ -199,9 +222,7 @@ daemon_hist() {
         }'
 }
 
-printf 'gdot\tn\tdropped\tmean\tsd\tskew\tkurt\tbc\tbc_daemon\n' > "$OUT/scan.tsv"
 SWITCH_KEYS="low high switches rate_strain rate_time n_solid dwell_strain_solid dwell_strain_solid_err dwell_time_solid dwell_time_solid_err frac_solid n_fluid dwell_strain_fluid dwell_strain_fluid_err dwell_time_fluid dwell_time_fluid_err frac_fluid"
-[ "$SWITCHES" = 0 ] || printf 'gdot\t%s\n' "$(words "$SWITCH_KEYS" | paste -s -)" > "$OUT/switches.tsv"
 
 # switching GDOT: thresholds from the window just measured, a second window with the
 # detector armed, a row of switches.tsv (nan when the window is not bimodal).
@@ -227,7 +248,7 @@ switching() {
 }
 # measure GDOT: one rate of the scan, a row of scan.tsv.
 measure() {
-    local g=$1 series=$OUT/series-$1.tsv stats bcd=nan
+    local g=$1 series=$OUT/series-$1.tsv stats bcd=nan bim=nan dip=nan
     ctl set-rate "$g" > /dev/null
     run_wait strain="$SKIP"
     ctl reset-stats > /dev/null
@@ -238,82 +259,162 @@ measure() {
         die "gdot=$g: window did not finish: $(grep '^event' "$OUT/events.log" | tail -n 1)"
     stats=$(awk -v mode="$MODE" -v bins="$BINS" -v hist="$OUT/hist-$g.tsv" "$ANALYSE" \
         "$series" "$series")
-    [ "$HIST" != daemon ] || bcd=$(daemon_hist "$g")
-    printf '%s\n' "$g $stats bc_daemon=$bcd" | awk -v OFS='\t' '{
+    [ "$HIST" != daemon ] || read -r bcd bim dip <<< "$(daemon_hist "$g")"
+    printf '%s\n' "$g $stats bc_daemon=$bcd bimodal=$bim dip_sig=$dip" | awk -v OFS='\t' '{
         for (i = 2; i <= NF; i++) { e = index($i, "="); v[substr($i, 1, e - 1)] = substr($i, e + 1) }
-        print $1, v["n"], v["dropped"], v["mean"], v["sd"], v["skew"], v["kurt"], v["bc"], v["bc_daemon"]
+        print $1, v["n"], v["dropped"], v["mean"], v["sd"], v["skew"], v["kurt"], v["bc"], v["bc_daemon"], \
+            v["bimodal"], v["dip_sig"]
     }' >> "$OUT/scan.tsv"
-    say "gdot=$g: $stats$([ "$bcd" = nan ] || echo " bc_daemon=$bcd")"
+    say "gdot=$g: $stats$([ "$bcd" = nan ] || echo " bc_daemon=$bcd bimodal=$bim dip_sig=$dip")"
     [ "$SWITCHES" = 0 ] || switching "$g"
 }
 
-# The rate with the largest BC (the daemon's when there is one), and its neighbours in the
-# scan: "best lower upper" (lower/upper "-" at the ends of the scan).
+# The most bimodal rate and its neighbours in the scan: "best lower upper" (lower/upper "-"
+# at the ends of the scan).  Most bimodal: of the windows the daemon calls bimodal (two
+# maxima and a significant dip; get-hist's verdict) the one with the largest BC, else the
+# largest BC (the daemon's when there is one): BC alone is large for a skewed single peak too.
 best_rate() {
     tail -n +2 "$OUT/scan.tsv" | sort -g -k1,1 | awk -v use="$HIST" '
-        { g[NR] = $1; b[NR] = (use == "daemon" && $9 != "nan") ? $9 : $8 }
+        function isnum(v) { return v ~ /^[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$/ }
+        {
+            g[NR] = $1; b[NR] = (use == "daemon" && isnum($9)) ? $9 : $8
+            ok[NR] = isnum(b[NR]); if (ok[NR]) s[NR] = b[NR] + ($10 == "1" ? 10 : 0)
+        }
         END {
             k = 0
-            for (i = 1; i <= NR; i++) if (b[i] == b[i] && (k == 0 || b[i] + 0 > b[k] + 0)) k = i
+            for (i = 1; i <= NR; i++) if (ok[i] && (k == 0 || s[i] > s[k])) k = i
             if (k == 0) exit 1
             print g[k], (k > 1 ? g[k - 1] : "-"), (k < NR ? g[k + 1] : "-")
         }'
 }
 
-for g in $(rates_down "$RATES"); do measure "$g"; done
-for ((round = 1; round <= ROUNDS && REFINE > 0; round++)); do
-    read -r best lower upper <<< "$(best_rate)" || die "no rate with a usable distribution"
-    [ "$lower" != - ] || lower=$(awk -v g="$best" 'BEGIN { print g / 2.15443469 }')
-    [ "$upper" != - ] || upper=$(awk -v g="$best" 'BEGIN { print g * 2.15443469 }')
-    # Half the new rates below the best, half above, log-spaced, endpoints left out.
-    new=$(awk -v a="$lower" -v m="$best" -v b="$upper" -v k="$REFINE" 'BEGIN {
-        k1 = int(k / 2); k2 = k - k1
-        for (j = 1; j <= k1; j++) printf "%.4g ", a * exp(log(m / a) * j / (k1 + 1))
-        for (j = 1; j <= k2; j++) printf "%.4g ", m * exp(log(b / m) * j / (k2 + 1)) }')
-    say "round $round: most bimodal so far gdot=$best; refining between $lower and $upper: $new"
-    for g in $(rates_down "$new"); do
-        grep -q "^$g	" "$OUT/scan.tsv" || measure "$g"
+# hunt_one: the scan of one area fraction (PHI) into OUT: a new sample (unless --no-prepare),
+# the rates, the refinement, best.txt and the figure.
+hunt_one() {
+    local best lower upper new g round
+    mkdir -p "$OUT"
+    setup_sample
+    say "phi=$PHI n=$N: window $WINDOW strain, a record every $DSTRAIN, $BINS $MODE bins ($HIST)"
+    printf 'gdot\tn\tdropped\tmean\tsd\tskew\tkurt\tbc\tbc_daemon\tbimodal\tdip_sig\n' > "$OUT/scan.tsv"
+    [ "$SWITCHES" = 0 ] || printf 'gdot\t%s\n' "$(words "$SWITCH_KEYS" | paste -s -)" > "$OUT/switches.tsv"
+    for g in $(rates_down "$RATES"); do measure "$g"; done
+    for ((round = 1; round <= ROUNDS && REFINE > 0; round++)); do
+        read -r best lower upper <<< "$(best_rate)" || die "no rate with a usable distribution"
+        [ "$lower" != - ] || lower=$(awk -v g="$best" 'BEGIN { print g / 2.15443469 }')
+        [ "$upper" != - ] || upper=$(awk -v g="$best" 'BEGIN { print g * 2.15443469 }')
+        # Half the new rates below the best, half above, log-spaced, endpoints left out.
+        new=$(awk -v a="$lower" -v m="$best" -v b="$upper" -v k="$REFINE" 'BEGIN {
+            k1 = int(k / 2); k2 = k - k1
+            for (j = 1; j <= k1; j++) printf "%.4g ", a * exp(log(m / a) * j / (k1 + 1))
+            for (j = 1; j <= k2; j++) printf "%.4g ", m * exp(log(b / m) * j / (k2 + 1)) }')
+        say "round $round: most bimodal so far gdot=$best; refining between $lower and $upper: $new"
+        for g in $(rates_down "$new"); do
+            grep -q "^$g	" "$OUT/scan.tsv" || measure "$g"
+        done
     done
-done
-read -r best lower upper <<< "$(best_rate)" || die "no rate with a usable distribution"
-awk -v g="$best" -F'\t' 'NR == 1 { for (i = 1; i <= NF; i++) h[i] = $i; next }
-    $1 == g { for (i = 1; i <= NF; i++) printf "%s=%s%s", h[i], $i, (i < NF ? " " : "\n") }' \
-    "$OUT/scan.tsv" > "$OUT/best.txt"
-say "most bimodal: $(cat "$OUT/best.txt")"
+    read -r best lower upper <<< "$(best_rate)" || die "no rate with a usable distribution"
+    awk -v g="$best" -F'\t' 'NR == 1 { for (i = 1; i <= NF; i++) h[i] = $i; next }
+        $1 == g { for (i = 1; i <= NF; i++) printf "%s=%s%s", h[i], $i, (i < NF ? " " : "\n") }' \
+        "$OUT/scan.tsv" > "$OUT/best.txt"
+    say "most bimodal: $(cat "$OUT/best.txt")"
 
-GP=$OUT/coexistence.gp
-colnum() { head -n 1 "$1" | tr '\t' '\n' | grep -nx "$2" | cut -d: -f1; }
-SER=$OUT/series-$best.tsv
-XCOL=$(colnum "$SER" strain)
-YCOL=$(colnum "$SER" sxy)
+    GP=$OUT/coexistence.gp
+    colnum() { head -n 1 "$1" | tr '\t' '\n' | grep -nx "$2" | cut -d: -f1; }
+    SER=$OUT/series-$best.tsv
+    XCOL=$(colnum "$SER" strain)
+    YCOL=$(colnum "$SER" sxy)
+    BCCOL=$([ "$HIST" = daemon ] && echo 9 || echo 8)
+    {
+        echo "# Stress distributions near coexistence (phi=$PHI, N=$N): gnuplot $GP"
+        png_terminal 1500 480
+        echo "set output '$OUT/coexistence.png'"
+        echo "set datafile separator tab"
+        echo "set multiplot layout 1,3 title 'rheod, {/Symbol f} = $PHI, N = $N: most bimodal at {/Symbol g}dot = $best'"
+        echo "set xlabel 'shear stress {/Symbol s}'"
+        [ "$MODE" = log ] && echo "set logscale x; set format x '10^{%T}'; set ylabel 'P(ln {/Symbol s})'" ||
+            echo "set ylabel 'P({/Symbol s})'"
+        ycol=$([ "$MODE" = log ] && echo 6 || echo 5)
+        printf "plot '%s' skip 1 using 1:%s with histeps lw 2 lc rgb '#d62728' title '{/Symbol g}dot = %s'" \
+            "$OUT/hist-$best.tsv" "$ycol" "$best"
+        for nb in $lower $upper; do
+            [ "$nb" != - ] || continue
+            printf ", \\\\\n     '%s' skip 1 using 1:%s with histeps lc rgb '#aaaaaa' title '%s'" \
+                "$OUT/hist-$nb.tsv" "$ycol" "$nb"
+        done
+        echo
+        echo "unset logscale; set format x '%g'"
+        echo "set xlabel 'strain {/Symbol g}'; set ylabel 'shear stress {/Symbol s}'"
+        [ "$MODE" = log ] && echo "set logscale y; set format y '10^{%T}'"
+        echo "plot '$SER' skip 1 using $XCOL:$YCOL with lines lc rgb '#1f77b4' notitle"
+        echo "unset logscale; set format y '%g'; set logscale x; set format x '10^{%T}'"
+        echo "set xlabel 'shear rate {/Symbol g}dot'; set ylabel 'bimodality coefficient BC'"
+        echo "set arrow from graph 0, first 5./9 to graph 1, first 5./9 nohead dt 2 lc rgb '#888888'"
+        echo "plot '< tail -n +2 $OUT/scan.tsv | sort -g' using 1:$BCCOL with linespoints pt 7 lc rgb '#2ca02c' title 'BC (5/9 dashed)'"
+        echo "unset multiplot"
+    } > "$GP"
+    plot "$GP"
+    say "wrote $OUT/scan.tsv$([ "$SWITCHES" = 0 ] || echo ", $OUT/switches.tsv")$([ -f "$OUT/coexistence.png" ] && echo " and $OUT/coexistence.png")"
+}
+
+if [ -z "$PHIS" ]; then
+    hunt_one
+    exit 0
+fi
+
+# ---- several area fractions: a hunt each (its own sample, into DIR/phiPHI/), then the most
+# bimodal (phi, rate) of all, by the same ranking as the rates of one.
+TOP=$OUT
+first=1
+for PHI in $(words "$PHIS"); do
+    OUT=$TOP/phi$PHI
+    hunt_one
+    if [ $first = 1 ]; then
+        printf 'phi\t%s\n' "$(head -n 1 "$OUT/scan.tsv")" > "$TOP/hunt.tsv.tmp"
+        first=0
+    fi
+    tail -n +2 "$OUT/scan.tsv" | awk -v phi="$PHI" '{ print phi "\t" $0 }' >> "$TOP/hunt.tsv.tmp"
+done
+mv -f "$TOP/hunt.tsv.tmp" "$TOP/hunt.tsv"
+OUT=$TOP
+awk -F'\t' -v use="$HIST" '
+    function isnum(v) { return v ~ /^[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$/ }
+    NR == 1 { for (i = 1; i <= NF; i++) h[i] = $i; next }
+    {
+        b = (use == "daemon" && isnum($10)) ? $10 : $9
+        if (!isnum(b)) next
+        sc = b + ($11 == "1" ? 10 : 0)
+        if (!found || sc > best) { best = sc; line = $0; found = 1 }
+    }
+    END {
+        if (!found) exit 1
+        n = split(line, f, "\t")
+        for (i = 1; i <= n; i++) printf "%s=%s%s", h[i], f[i], (i < n ? " " : "\n")
+    }' "$TOP/hunt.tsv" > "$TOP/best.txt" || die "no area fraction gave a usable distribution"
+say "most bimodal of phi = $PHIS: $(cat "$TOP/best.txt")"
+
+# BC(gdot) at each phi (from its scan.tsv), the windows the daemon calls bimodal filled
+GP=$TOP/hunt.gp
 BCCOL=$([ "$HIST" = daemon ] && echo 9 || echo 8)
 {
-    echo "# Stress distributions near coexistence (phi=$PHI, N=$N): gnuplot $GP"
-    png_terminal 1500 480
-    echo "set output '$OUT/coexistence.png'"
+    echo "# The coexistence hunt over phi = $PHIS (N=$N): gnuplot $GP"
+    png_terminal 900 560
+    echo "set output '$TOP/hunt.png'"
     echo "set datafile separator tab"
-    echo "set multiplot layout 1,3 title 'rheod, {/Symbol f} = $PHI, N = $N: most bimodal at {/Symbol g}dot = $best'"
-    echo "set xlabel 'shear stress {/Symbol s}'"
-    [ "$MODE" = log ] && echo "set logscale x; set format x '10^{%T}'; set ylabel 'P(ln {/Symbol s})'" ||
-        echo "set ylabel 'P({/Symbol s})'"
-    ycol=$([ "$MODE" = log ] && echo 6 || echo 5)
-    printf "plot '%s' skip 1 using 1:%s with histeps lw 2 lc rgb '#d62728' title '{/Symbol g}dot = %s'" \
-        "$OUT/hist-$best.tsv" "$ycol" "$best"
-    for nb in $lower $upper; do
-        [ "$nb" != - ] || continue
-        printf ", \\\\\n     '%s' skip 1 using 1:%s with histeps lc rgb '#aaaaaa' title '%s'" \
-            "$OUT/hist-$nb.tsv" "$ycol" "$nb"
-    done
-    echo
-    echo "unset logscale; set format x '%g'"
-    echo "set xlabel 'strain {/Symbol g}'; set ylabel 'shear stress {/Symbol s}'"
-    [ "$MODE" = log ] && echo "set logscale y; set format y '10^{%T}'"
-    echo "plot '$SER' skip 1 using $XCOL:$YCOL with lines lc rgb '#1f77b4' notitle"
-    echo "unset logscale; set format y '%g'; set logscale x; set format x '10^{%T}'"
+    echo "set title 'rheod, N = $N: bimodality against rate (filled: bimodal by get-hist)'"
+    echo "set logscale x; set format x '10^{%T}'"
     echo "set xlabel 'shear rate {/Symbol g}dot'; set ylabel 'bimodality coefficient BC'"
     echo "set arrow from graph 0, first 5./9 to graph 1, first 5./9 nohead dt 2 lc rgb '#888888'"
-    echo "plot '< tail -n +2 $OUT/scan.tsv | sort -g' using 1:$BCCOL with linespoints pt 7 lc rgb '#2ca02c' title 'BC (5/9 dashed)'"
-    echo "unset multiplot"
+    echo "set key outside right"
+    sep="plot "
+    i=0
+    for p in $(words "$PHIS"); do
+        i=$((i + 1))
+        f="< tail -n +2 $TOP/phi$p/scan.tsv | sort -g"
+        printf "%s'%s' using 1:%s with linespoints lc %d pt 6 title '{/Symbol f} = %s', \\\\\n" "$sep" "$f" "$BCCOL" "$i" "$p"
+        printf "     '%s' using 1:(\$10 == 1 ? \$%s : 1/0) with points lc %d pt 7 ps 1.5 notitle" "$f" "$BCCOL" "$i"
+        sep=$', \\\n     '
+    done
+    echo
 } > "$GP"
 plot "$GP"
-say "wrote $OUT/scan.tsv$([ "$SWITCHES" = 0 ] || echo ", $OUT/switches.tsv")$([ -f "$OUT/coexistence.png" ] && echo " and $OUT/coexistence.png")"
+say "wrote $TOP/hunt.tsv, $TOP/best.txt$([ -f "$TOP/hunt.png" ] && echo " and $TOP/hunt.png"); each phi's scan in $TOP/phiPHI/"
