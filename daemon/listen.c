@@ -9,55 +9,28 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include "addr.h"
 #include "log.h"
 
 int rhd_tcp_parse(const char *spec, struct sockaddr_storage *addr, char *why, size_t whylen)
 {
     char host[64];
-    const char *colon;
-    if (spec[0] == '[') {
-        const char *close = strchr(spec, ']');
-        if (!close || close[1] != ':' || (size_t)(close - spec - 1) >= sizeof host) goto bad;
-        memcpy(host, spec + 1, (size_t)(close - spec - 1));
-        host[close - spec - 1] = '\0';
-        colon = close + 1;
-    } else {
-        colon = strrchr(spec, ':');
-        if (!colon || (size_t)(colon - spec) >= sizeof host) goto bad;
-        memcpy(host, spec, (size_t)(colon - spec));
-        host[colon - spec] = '\0';
-    }
-    const char *port_s = colon + 1;
-    char *end;
-    errno = 0;
-    long port = strtol(port_s, &end, 10);
-    if (!*port_s || *end || errno || port < 0 || port > 65535 || port_s[0] == '-' ||
-        port_s[0] == '+')
-        goto bad;
-    if (strcmp(host, "localhost") == 0) snprintf(host, sizeof host, "127.0.0.1");
-    memset(addr, 0, sizeof *addr);
-    struct sockaddr_in *a4 = (struct sockaddr_in *)addr;
-    struct sockaddr_in6 *a6 = (struct sockaddr_in6 *)addr;
-    int loopback;
-    if (uv_ip4_addr(host, (int)port, a4) == 0) {
-        loopback = (ntohl(a4->sin_addr.s_addr) >> 24) == 127;
-    } else if (uv_ip6_addr(host, (int)port, a6) == 0) {
-        loopback = IN6_IS_ADDR_LOOPBACK(&a6->sin6_addr);
-    } else {
+    switch (proto_addr_parse(spec, addr, host, sizeof host)) {
+    case PROTO_ADDR_OK:
+        return 0;
+    case PROTO_ADDR_NOT_IP:
         snprintf(why, whylen, "--tcp %.80s: '%.63s' is not an IP address", spec, host);
-        return RHD_EXIT_USAGE;
-    }
-    if (!loopback) {
+        break;
+    case PROTO_ADDR_NOT_LOOPBACK:
         snprintf(why, whylen,
                  "--tcp %.80s: refusing a non-loopback address (a token over plain TCP is no "
-                 "protection on a network; "
-                 "use 127.0.0.1 or [::1])",
+                 "protection on a network; use 127.0.0.1 or [::1])",
                  spec);
-        return RHD_EXIT_USAGE;
+        break;
+    case PROTO_ADDR_SYNTAX:
+    default:
+        snprintf(why, whylen, "--tcp %.80s: expected HOST:PORT, e.g. 127.0.0.1:7100", spec);
     }
-    return 0;
-bad:
-    snprintf(why, whylen, "--tcp %.80s: expected HOST:PORT, e.g. 127.0.0.1:7100", spec);
     return RHD_EXIT_USAGE;
 }
 

@@ -1,6 +1,6 @@
-# Line framing, parsing and reply formatting: pure functions, no I/O, no libuv.  The error
+# Line framing, parsing, reply formatting and the listeners' address: pure functions, no I/O, no libuv.  The error
 # words are core/error/'s (the wire vocabulary), included as "error.h" like everywhere else.
-set(RHEOD_PROTOCOL_SOURCES format.c line.c parse.c)
+set(RHEOD_PROTOCOL_SOURCES addr.c format.c line.c parse.c)
 add_library(rheod_protocol STATIC ${RHEOD_PROTOCOL_SOURCES})
 target_include_directories(rheod_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rheod_protocol PUBLIC rheod_error m)

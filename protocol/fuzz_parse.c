@@ -5,7 +5,8 @@
  *   - the reader's buffer stays bounded and lines obey the framing contract;
  *   - a parsed request, written back with single spaces, parses to the same request;
  *   - every number the strict parsers accept formats and parses back bit for bit;
- *   - formatted replies are exactly one line each, printable ASCII, whatever the input.
+ *   - formatted replies are exactly one line each, printable ASCII, whatever the input;
+ *   - a line read as a listener's address is refused or is a loopback address.
  *
  * Input layout: byte 0 picks max_line (below 64: 1 + byte, to reach the overlong path often;
  * otherwise PROTO_MAX_LINE as in the daemon), byte 1 seeds the piece sizes, the rest is the
@@ -15,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "addr.h"
 #include "error.h"
 #include "format.h"
 #include "line.h"
@@ -52,8 +54,25 @@ static void check_double_roundtrip(double v)
     REQUIRE(memcmp(&back, &v, sizeof v) == 0);
 }
 
+/* A line as a listener's address: one of the four answers, and an accepted address is a
+ * loopback one of a family a listener can bind. */
+static void exercise_addr(const char *line)
+{
+    struct sockaddr_storage ss;
+    char host[64];
+    proto_addr_status st = proto_addr_parse(line, &ss, host, sizeof host);
+    REQUIRE(st == PROTO_ADDR_OK || st == PROTO_ADDR_SYNTAX || st == PROTO_ADDR_NOT_IP ||
+            st == PROTO_ADDR_NOT_LOOPBACK);
+    REQUIRE(strlen(host) < sizeof host);
+    if (st == PROTO_ADDR_OK) {
+        REQUIRE(ss.ss_family == AF_INET || ss.ss_family == AF_INET6);
+        REQUIRE(proto_sockaddr_is_loopback((const struct sockaddr *)&ss, sizeof ss));
+    }
+}
+
 static void exercise(const char *line, size_t len)
 {
+    exercise_addr(line);
     int rc = proto_parse(line, len, &req);
     REQUIRE(rc == 0 || rc == PROTO_EMPTY || rc == RH_EINVAL || rc == RH_ENOTASCII ||
             rc == RH_ETOOLONG);

@@ -1,12 +1,16 @@
-/* Unit tests of protocol/: framing, parsing, strict numbers and reply formatting.
+/* Unit tests of protocol/: framing, parsing, strict numbers, reply formatting and the
+ * listeners' addresses.
  * Cases and checks as tests/testutil.h runs them. */
+#include <arpa/inet.h>
 #include <float.h>
 #include <math.h>
+#include <netinet/in.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "addr.h"
 #include "error.h"
 #include "format.h"
 #include "line.h"
@@ -583,6 +587,97 @@ static void test_format_parse_agree(void)
     proto_out_free(&o);
 }
 
+/* ---- the listeners' address --------------------------------------------------------- */
+
+static void test_addr_accepts_loopback(void)
+{
+    struct sockaddr_storage ss;
+    char host[64];
+    const struct sockaddr_in *a4 = (const struct sockaddr_in *)&ss;
+    const struct sockaddr_in6 *a6 = (const struct sockaddr_in6 *)&ss;
+    CHECK(proto_addr_parse("127.0.0.1:7100", &ss, host, sizeof host) == PROTO_ADDR_OK &&
+              a4->sin_family == AF_INET && ntohs(a4->sin_port) == 7100 &&
+              ntohl(a4->sin_addr.s_addr) == 0x7f000001u && strcmp(host, "127.0.0.1") == 0,
+          "127.0.0.1:7100: AF_INET, port 7100 in network order");
+    CHECK(proto_addr_parse("127.8.9.10:0", &ss, host, sizeof host) == PROTO_ADDR_OK &&
+              ntohs(a4->sin_port) == 0 && ntohl(a4->sin_addr.s_addr) == 0x7f08090au,
+          "all of 127.0.0.0/8, port 0 (any free one)");
+    CHECK(proto_addr_parse("localhost:65535", &ss, host, sizeof host) == PROTO_ADDR_OK &&
+              a4->sin_family == AF_INET && ntohl(a4->sin_addr.s_addr) == 0x7f000001u &&
+              ntohs(a4->sin_port) == 65535 && strcmp(host, "localhost") == 0,
+          "localhost is 127.0.0.1; port 65535");
+    CHECK(proto_addr_parse("[::1]:7180", &ss, host, sizeof host) == PROTO_ADDR_OK &&
+              a6->sin6_family == AF_INET6 && ntohs(a6->sin6_port) == 7180 &&
+              IN6_IS_ADDR_LOOPBACK(&a6->sin6_addr) && strcmp(host, "::1") == 0,
+          "[::1]:7180: AF_INET6, host without brackets");
+    CHECK(proto_addr_parse("127.0.0.1:007", &ss, NULL, 0) == PROTO_ADDR_OK &&
+              ntohs(a4->sin_port) == 7,
+          "a port with leading zeros is decimal; host may be NULL");
+}
+
+static void test_addr_refuses(void)
+{
+    struct sockaddr_storage ss;
+    char host[64];
+    static const struct {
+        const char *spec;
+        proto_addr_status want;
+    } cases[] = {
+        {"0.0.0.0:7100", PROTO_ADDR_NOT_LOOPBACK},
+        {"8.8.8.8:53", PROTO_ADDR_NOT_LOOPBACK},
+        {"128.0.0.1:1", PROTO_ADDR_NOT_LOOPBACK},
+        {"[::]:0", PROTO_ADDR_NOT_LOOPBACK},
+        {"[2001:db8::1]:1", PROTO_ADDR_NOT_LOOPBACK},
+        {"[::ffff:8.8.8.8]:1", PROTO_ADDR_NOT_LOOPBACK},
+        {"example.org:80", PROTO_ADDR_NOT_IP},
+        {":80", PROTO_ADDR_NOT_IP},
+        {"[127.0.0.1]:80", PROTO_ADDR_NOT_IP},
+        {"::1:80", PROTO_ADDR_NOT_IP},
+        {"127.0.0.1", PROTO_ADDR_SYNTAX},
+        {"127.0.0.1:", PROTO_ADDR_SYNTAX},
+        {"127.0.0.1:65536", PROTO_ADDR_SYNTAX},
+        {"127.0.0.1:-1", PROTO_ADDR_SYNTAX},
+        {"127.0.0.1:+1", PROTO_ADDR_SYNTAX},
+        {"127.0.0.1: 1", PROTO_ADDR_SYNTAX},
+        {"127.0.0.1:1 ", PROTO_ADDR_SYNTAX},
+        {"127.0.0.1:0x10", PROTO_ADDR_SYNTAX},
+        {"127.0.0.1:99999999999999999999", PROTO_ADDR_SYNTAX},
+        {"[::1]7100", PROTO_ADDR_SYNTAX},
+        {"[::1:7100", PROTO_ADDR_SYNTAX},
+        {"", PROTO_ADDR_SYNTAX},
+        {"1111111111111111111111111111111111111111111111111111111111111111111.1:1",
+         PROTO_ADDR_SYNTAX},
+    };
+    int all = 1;
+    for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
+        proto_addr_status got = proto_addr_parse(cases[i].spec, &ss, host, sizeof host);
+        if (got != cases[i].want)
+            all = 0, printf("     '%s': %d, want %d\n", cases[i].spec, got, cases[i].want);
+    }
+    CHECK(all, "non-loopback, non-IP and malformed addresses each refused with their reason");
+    proto_addr_parse("example.org:80", &ss, host, 8);
+    CHECK(strcmp(host, "example") == 0, "the host for the message is cut to its buffer");
+}
+
+static void test_addr_is_loopback(void)
+{
+    CHECK(proto_addr_is_loopback("localhost") && proto_addr_is_loopback("127.0.0.1") &&
+              proto_addr_is_loopback("127.255.255.255") && proto_addr_is_loopback("::1"),
+          "localhost, 127/8 and ::1 are loopback");
+    CHECK(!proto_addr_is_loopback("0.0.0.0") && !proto_addr_is_loopback("128.0.0.1") &&
+              !proto_addr_is_loopback("::") && !proto_addr_is_loopback("[::1]") &&
+              !proto_addr_is_loopback("localhost.evil.example") && !proto_addr_is_loopback(""),
+          "others (a rebinding name among them) are not");
+    struct sockaddr_in a4 = {.sin_family = AF_INET};
+    a4.sin_addr.s_addr = htonl(0x7f000001u);
+    CHECK(proto_sockaddr_is_loopback((const struct sockaddr *)&a4, sizeof a4) &&
+              !proto_sockaddr_is_loopback((const struct sockaddr *)&a4, sizeof a4 - 1),
+          "a peer at 127.0.0.1 is loopback, a truncated address is not");
+    a4.sin_addr.s_addr = htonl(0x0a000001u);
+    CHECK(!proto_sockaddr_is_loopback((const struct sockaddr *)&a4, sizeof a4),
+          "a peer at 10.0.0.1 is not");
+}
+
 static const tu_case cases[] = {TU_CASE(test_split_byte_by_byte),
                                 TU_CASE(test_split_all_ways),
                                 TU_CASE(test_crlf),
@@ -603,6 +698,9 @@ static const tu_case cases[] = {TU_CASE(test_split_byte_by_byte),
                                 TU_CASE(test_format_overflow),
                                 TU_CASE(test_format_text_line),
                                 TU_CASE(test_format_parse_agree),
+                                TU_CASE(test_addr_accepts_loopback),
+                                TU_CASE(test_addr_refuses),
+                                TU_CASE(test_addr_is_loopback),
                                 {0}};
 
 int main(int argc, char **argv)

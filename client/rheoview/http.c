@@ -12,6 +12,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "addr.h"
+
 #define RV_MAX_CONNECTIONS 64
 #define RV_HEADER_MEMORY   (32 * 1024) /* per connection: a request's headers must fit */
 #define RV_IDLE_TIMEOUT    30          /* seconds: a connection that moves nothing is closed */
@@ -73,53 +75,22 @@ typedef struct rv_sse {
 int rv_listen_parse(const char *spec, struct sockaddr_storage *ss, char *why, size_t wl)
 {
     char host[64];
-    const char *colon;
-    if (spec[0] == '[') {
-        const char *close = strchr(spec, ']');
-        if (!close || close[1] != ':' || (size_t)(close - spec - 1) >= sizeof host) goto bad;
-        memcpy(host, spec + 1, (size_t)(close - spec - 1));
-        host[close - spec - 1] = '\0';
-        colon = close + 1;
-    } else {
-        colon = strrchr(spec, ':');
-        if (!colon || (size_t)(colon - spec) >= sizeof host) goto bad;
-        memcpy(host, spec, (size_t)(colon - spec));
-        host[colon - spec] = '\0';
-    }
-    const char *port_s = colon + 1;
-    char *end;
-    errno = 0;
-    long port = strtol(port_s, &end, 10);
-    if (!*port_s || *end || errno || port < 0 || port > 65535 || port_s[0] == '-' ||
-        port_s[0] == '+')
-        goto bad;
-    if (strcmp(host, "localhost") == 0) snprintf(host, sizeof host, "127.0.0.1");
-    memset(ss, 0, sizeof *ss);
-    struct sockaddr_in *a4 = (struct sockaddr_in *)ss;
-    struct sockaddr_in6 *a6 = (struct sockaddr_in6 *)ss;
-    int loopback;
-    if (inet_pton(AF_INET, host, &a4->sin_addr) == 1) {
-        a4->sin_family = AF_INET;
-        a4->sin_port = htons((uint16_t)port);
-        loopback = (ntohl(a4->sin_addr.s_addr) >> 24) == 127;
-    } else if (inet_pton(AF_INET6, host, &a6->sin6_addr) == 1) {
-        a6->sin6_family = AF_INET6;
-        a6->sin6_port = htons((uint16_t)port);
-        loopback = IN6_IS_ADDR_LOOPBACK(&a6->sin6_addr);
-    } else {
+    switch (proto_addr_parse(spec, ss, host, sizeof host)) {
+    case PROTO_ADDR_OK:
+        return 0;
+    case PROTO_ADDR_NOT_IP:
         snprintf(why, wl, "--listen %.80s: '%.63s' is not an IP address", spec, host);
-        return -1;
-    }
-    if (!loopback) {
+        break;
+    case PROTO_ADDR_NOT_LOOPBACK:
         snprintf(why, wl,
                  "--listen %.80s: refusing a non-loopback address (rheoview has no "
                  "authentication; use 127.0.0.1 or [::1])",
                  spec);
-        return -1;
+        break;
+    case PROTO_ADDR_SYNTAX:
+    default:
+        snprintf(why, wl, "--listen %.80s: expected HOST:PORT, e.g. 127.0.0.1:7180", spec);
     }
-    return 0;
-bad:
-    snprintf(why, wl, "--listen %.80s: expected HOST:PORT, e.g. 127.0.0.1:7180", spec);
     return -1;
 }
 
@@ -215,12 +186,7 @@ static int host_ok(const rv_http *h, const char *host)
         if (!*port || *end) return 0;
     }
     if (p != h->port) return 0;
-    if (strcmp(name, "localhost") == 0) return 1;
-    struct in_addr a4;
-    struct in6_addr a6;
-    if (inet_pton(AF_INET, name, &a4) == 1) return (ntohl(a4.s_addr) >> 24) == 127;
-    if (inet_pton(AF_INET6, name, &a6) == 1) return IN6_IS_ADDR_LOOPBACK(&a6);
-    return 0;
+    return proto_addr_is_loopback(name);
 }
 
 /* ---- the event stream ---- */
@@ -522,13 +488,7 @@ static void on_completed(void *cls, struct MHD_Connection *conn, void **ctx,
 static enum MHD_Result on_accept(void *cls, const struct sockaddr *addr, socklen_t len)
 {
     (void)cls;
-    if (addr->sa_family == AF_INET && len >= (socklen_t)sizeof(struct sockaddr_in))
-        return (ntohl(((const struct sockaddr_in *)addr)->sin_addr.s_addr) >> 24) == 127 ? MHD_YES
-                                                                                         : MHD_NO;
-    if (addr->sa_family == AF_INET6 && len >= (socklen_t)sizeof(struct sockaddr_in6))
-        return IN6_IS_ADDR_LOOPBACK(&((const struct sockaddr_in6 *)addr)->sin6_addr) ? MHD_YES
-                                                                                     : MHD_NO;
-    return MHD_NO;
+    return proto_sockaddr_is_loopback(addr, len) ? MHD_YES : MHD_NO;
 }
 
 static void mhd_log(void *cls, const char *fmt, va_list ap)
