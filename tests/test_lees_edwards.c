@@ -28,6 +28,7 @@
  *    positions on and near the edges; the reference is a minimum image (|dx|, |dy| <= L/2,
  *    an image of the separation); rh_le_wrap puts points that left the box by less than L
  *    back as images of themselves, and rh_le_offset_advance keeps the offset in [0, L). */
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -720,6 +721,23 @@ static void test_image_forms(void)
         outofrange += !(o >= 0.0 && o < L);
     }
     CHECK(outofrange == 0, "rh_le_offset_advance keeps the offset in [0, L) (%ld not)", outofrange);
+    /* set or rescaled offsets of any size and sign: in [0, L) and the same tilt mod L */
+    long reduce_bad = 0;
+    for (int t = 0; t < 100000; t++) {
+        const double off = urand() * L;
+        const double k = (double)((t % 13) - 6) * ((t % 7 == 0) ? 1e6 : 1.0);
+        const double o = rh_le_offset_reduce(L, off + k * L);
+        double e = o - off;
+        e -= L * nearbyint(e / L);
+        reduce_bad +=
+            !(o >= 0.0 && o < L && fabs(e) <= 4.0 * DBL_EPSILON * fabs(k * L) + 1e-15 * L);
+    }
+    CHECK(reduce_bad == 0, "rh_le_offset_reduce: in [0, L), the same offset mod L (%ld not)",
+          reduce_bad);
+    CHECK(rh_le_offset_reduce(L, -0.0) == 0.0 && rh_le_offset_reduce(L, L) == 0.0 &&
+              rh_le_offset_reduce(L, -DBL_MIN) < L && rh_le_offset_reduce(8.0, 20.0) == 4.0 &&
+              rh_le_offset_reduce(8.0, -20.0) == 4.0,
+          "rh_le_offset_reduce at the edges: -0, L, just below 0, +-2.5 L");
 }
 
 /* the image test frictionless and at mu = 1 */

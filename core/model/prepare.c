@@ -229,9 +229,7 @@ int rh_sim_set_configuration_le(rh_sim *s, double L, double offset, const double
         snprintf(why, whylen, "image offset %g is not finite", offset);
         return RH_EINVAL;
     }
-    /* into [0, L), the range the integrator keeps it in (a tilt of L is no tilt) */
-    offset -= L * floor(offset / L);
-    if (!(offset >= 0.0 && offset < L)) offset = 0.0;
+    offset = rh_le_offset_reduce(L, offset);
     s->L = L;
     s->offset = offset;
     s->step = 0;
@@ -349,8 +347,7 @@ int rh_sim_set_phi(rh_sim *s, double phi, char *why, size_t whylen)
         s->vx[i] = ux + s->gdot * s->y[i];
     }
     s->L *= f;
-    s->offset *= f;
-    if (s->offset >= s->L) s->offset -= s->L;
+    s->offset = rh_le_offset_reduce(s->L, s->offset * f);
     s->p.phi = phi;
     /* x < L does not make x f < L f in floating point (x f may round up to it): back into
      * [0, L), where rh_config_check wants a running sample's disks */

@@ -11,15 +11,15 @@
  *     v_x - gdot L, and through the bottom at the top at x + off with v_x + gdot L
  *     (rh_le_cross_x, rh_le_wrap);
  *   - the offset advances by gdot dt L per step, taken back into [0, L)
- *     (rh_le_offset_advance).
+ *     (rh_le_offset_advance; rh_le_offset_reduce for an offset set or rescaled).
  * The callers: state.h's rh_le_image (the sample's image: every pair loop of the model,
  * the force loop's first pass included), neighbor.c's cell stencil (rh_le_cross_x),
- * integrate.c's wrap and offset, analysis/corr.c's pair distances (rh_le_min_image_any).  The force
- * loop had a fast path of its own (the x wrap inside the rare sheared branch); it gave the same
- * bits (tests/test_lees_edwards.c keeps it as the check) and did not pay: at N = 2500, mu = 1, one
- * thread, 40000 steps, 1.68 CPU s with it against 1.66 s with rh_le_min_image, five rounds each,
- * interleaved (rheod-bench speed, on a shared 2-core VM).  Pure functions of their arguments: the
- * model's public header, which analysis/ uses too. */
+ * integrate.c's wrap and offset, prepare.c's imported and rescaled offsets, analysis/corr.c's pair
+ * distances (rh_le_min_image_any).  The force loop had a fast path of its own (the x wrap inside
+ * the rare sheared branch); it gave the same bits (tests/test_lees_edwards.c keeps it as the check)
+ * and did not pay: at N = 2500, mu = 1, one thread, 40000 steps, 1.68 CPU s with it against 1.66 s
+ * with rh_le_min_image, five rounds each, interleaved (rheod-bench speed, on a shared 2-core VM).
+ * Pure functions of their arguments: the model's public header, which analysis/ uses too. */
 #ifndef RH_LEES_EDWARDS_H
 #define RH_LEES_EDWARDS_H
 
@@ -100,15 +100,22 @@ static inline int rh_le_wrap(double L, double off, double shift, double *x, doub
     return xi >= 0.0 && xi < L && yi >= 0.0 && yi < L;
 }
 
+/* An offset taken back into [0, L), the range the integrator keeps it in (a tilt of L is
+ * no tilt): one subtraction or addition when off is within L of that range, otherwise the
+ * exact remainder (fmod is exact; the final fmod catches off + L rounding up to L). */
+static inline double rh_le_offset_reduce(double L, double off)
+{
+    if (off >= L) off -= L;
+    if (off < 0.0) off += L;
+    if (off >= L || off < 0.0) off = fmod(fmod(off, L) + L, L);
+    return off;
+}
+
 /* The offset one step later: off + d (d = gdot dt L, of either sign) taken back into
  * [0, L) (one subtraction or addition; a remainder only at huge rates). */
 static inline double rh_le_offset_advance(double L, double off, double d)
 {
-    off += d;
-    if (off >= L) off -= L;
-    if (off < 0.0) off += L;
-    if (off >= L || off < 0.0) off = fmod(fmod(off, L) + L, L); /* huge rates only */
-    return off;
+    return rh_le_offset_reduce(L, off + d);
 }
 
 #endif
