@@ -387,14 +387,6 @@ static rhd_peer *peer_get(rhd_engine *e, uint64_t id)
     return p;
 }
 
-static void peer_unsubscribe_all(rhd_engine *e, rhd_peer *p)
-{
-    for (int k = 0; k < RHD_MAX_STREAMS; k++)
-        p->sub[k].on = 0;
-    e->nsubs -= p->nsubs;
-    p->nsubs = 0;
-}
-
 void rhd_engine_subscribe(rhd_engine *e, rhd_peer *p, int k, long every, double dstrain)
 {
     rhd_sub *s = &p->sub[k];
@@ -444,7 +436,7 @@ static void peer_remove(rhd_engine *e, uint64_t id)
         if ((*pp)->id == id) {
             rhd_peer *p = *pp;
             *pp = p->next;
-            peer_unsubscribe_all(e, p);
+            (void)rhd_engine_unsubscribe(e, p, -1); /* all of its streams */
             e->batched -= p->batch.nrec; /* the client is gone */
             peer_free(p);
             return;
@@ -520,7 +512,7 @@ static void run_message(rhd_engine *e, rhd_peer *p, const rhd_msg *m)
     }
     case RHD_MSG_EOF:
         p->closing = 1;
-        peer_unsubscribe_all(e, p);
+        (void)rhd_engine_unsubscribe(e, p, -1);
         rhd_engine_send(e, p->id, RHD_OUT_CLOSE, NULL, 0);
         break;
     }
