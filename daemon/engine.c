@@ -437,7 +437,7 @@ static void peer_remove(rhd_engine *e, uint64_t id)
             rhd_peer *p = *pp;
             *pp = p->next;
             (void)rhd_engine_unsubscribe(e, p, -1); /* all of its streams */
-            e->batched -= p->batch.nrec; /* the client is gone */
+            e->batched -= p->batch.nrec;            /* the client is gone */
             peer_free(p);
             return;
         }
