@@ -43,15 +43,7 @@ int rhd_cmd_ramp_shear(rhd_call *c)
     int rc = rhd_arg_double(c, 0, "from", -HUGE_VAL, HUGE_VAL, &g.from);
     if (rc == 0) rc = rhd_arg_double(c, 1, "to", -HUGE_VAL, HUGE_VAL, &g.to);
     if (rc < 0) return rc;
-    if (c->req->argc == 3) {
-        const char *mode = c->req->argv[2];
-        if (strcmp(mode, "log") != 0 && strcmp(mode, "lin") != 0) {
-            snprintf(c->why, sizeof c->why, "'%.40s' is neither lin nor log (usage: %s)", mode,
-                     usage);
-            return RH_EINVAL;
-        }
-        g.logramp = strcmp(mode, "log") == 0;
-    }
+    if ((rc = rhd_arg_ramp_shape(c, 2, usage, &g.logramp)) < 0) return rc;
     if ((rc = rhd_prog_length(c, &g, RHD_LEN_REQUIRED, usage)) < 0) return rc;
     if (e->unstable) return rhd_refuse_unstable(c);
     int replaced = e->prog_active;

@@ -111,15 +111,7 @@ int rhd_cmd_ramp_stress(rhd_call *c)
     int rc = rhd_arg_double(c, 0, "from", -MAX_STRESS, MAX_STRESS, &g.from);
     if (rc == 0) rc = rhd_arg_double(c, 1, "to", -MAX_STRESS, MAX_STRESS, &g.to);
     if (rc < 0) return rc;
-    if (c->req->argc == 3) {
-        const char *mode = c->req->argv[2];
-        if (strcmp(mode, "log") != 0 && strcmp(mode, "lin") != 0) {
-            snprintf(c->why, sizeof c->why, "'%.40s' is neither lin nor log (usage: %s)", mode,
-                     usage);
-            return RH_EINVAL;
-        }
-        g.logramp = strcmp(mode, "log") == 0;
-    }
+    if ((rc = rhd_arg_ramp_shape(c, 2, usage, &g.logramp)) < 0) return rc;
     if (g.logramp && !(g.from * g.to > 0)) {
         snprintf(c->why, sizeof c->why, "a log ramp needs two stresses of one sign, neither zero");
         return RH_ERANGE;

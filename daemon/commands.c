@@ -263,6 +263,19 @@ static int range_error(rhd_call *c, const char *what, const char *text, double l
     return RH_ERANGE;
 }
 
+int rhd_arg_ramp_shape(rhd_call *c, int idx, const char *usage, int *logramp)
+{
+    *logramp = 0;
+    if (idx >= c->req->argc) return 0;
+    const char *mode = c->req->argv[idx];
+    if (strcmp(mode, "log") != 0 && strcmp(mode, "lin") != 0) {
+        snprintf(c->why, sizeof c->why, "'%.40s' is neither lin nor log (usage: %s)", mode, usage);
+        return RH_EINVAL;
+    }
+    *logramp = strcmp(mode, "log") == 0;
+    return 0;
+}
+
 int rhd_arg_double(rhd_call *c, int idx, const char *what, double lo, double hi, double *out)
 {
     if (idx >= c->req->argc) {

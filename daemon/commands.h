@@ -78,6 +78,9 @@ int rhd_one_key(rhd_call *c, const char *const *keys, int *which);
 enum { RHD_LEN_REQUIRED = 0, RHD_LEN_OPTIONAL = 1, RHD_LEN_FOREVER = 2 };
 /* Fills g->until and g->amount from the request; errors quote usage. */
 int rhd_prog_length(rhd_call *c, rh_prog *g, int mode, const char *usage);
+/* A ramp's optional shape word at position idx, `lin` (the default, also when absent) or
+ * `log`: *logramp 0 or 1; anything else is RH_EINVAL quoting usage. */
+int rhd_arg_ramp_shape(rhd_call *c, int idx, const char *usage, int *logramp);
 /* The wire word of an enum rh_until value. */
 const char *rhd_until_name(int until);
 /* The refusal of a command that would step an unstable sample (bad-state). */
