@@ -77,6 +77,7 @@ bad "run with an unknown key" "run speed=3" bad-argument "unknown key 'speed'"
 bad "run with a repeated key" "run steps=1 steps=2" bad-argument "duplicate key"
 bad "ramp-shear with one rate" "ramp-shear 0.1" bad-argument "usage"
 bad "ramp-shear cubic" "ramp-shear 0.1 0.2 steps=10 cubic" bad-argument "neither lin nor log"
+bad "ramp-stress cubic" "ramp-stress 1e-4 1e-3 time=10 cubic" bad-argument "neither lin nor log (usage: ramp-stress"
 bad "ramp-shear without a length" "ramp-shear 0.1 0.2" bad-argument
 bad "ramp-shear log from 0" "ramp-shear 0 0.1 steps=10 log" out-of-range "positive"
 bad "ramp-shear beyond the rate limit" "ramp-shear 0.1 20 steps=10" out-of-range
