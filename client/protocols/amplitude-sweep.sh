@@ -108,15 +108,11 @@ LOG=$OUT/amplitude-sweep.log
 TXT=$OUT/amplitude-sweep.txt
 say "phi=$PHI n=$N omega=$FREQ, gamma0 from $FROM to $TO ($(words "$AMPS" | wc -l) points) -> $OUT"
 
-printf '%b\n' "$MODULI_HEADER" > "$TSV.tmp"
-: > "$LOG"
-for a in $AMPS; do
-    reply=$(osc_point "$a" "$FREQ" "$CYCLES" "$SKIP")
-    printf '%s\n' "$reply" >> "$LOG"
-    moduli_row "$reply" >> "$TSV.tmp"
-    say "$(tail -n 1 "$TSV.tmp" | awk '{ printf "gamma0=%s G'"'"'=%.4g +- %.2g  G'"''"'=%.4g +- %.2g  I3/I1=%.3g", $1, $3, $4, $5, $6, $13 }')"
-done
-mv "$TSV.tmp" "$TSV"
+points=()
+for a in $AMPS; do points+=("$a:$FREQ"); done
+osc_sweep "$TSV" "$LOG" "$CYCLES" "$SKIP" \
+    '{ printf "gamma0=%s G'"'"'=%.4g +- %.2g  G'"''"'=%.4g +- %.2g  I3/I1=%.3g", $1, $3, $4, $5, $6, $13 }' \
+    "${points[@]}"
 
 # The analysis, from the table alone.
 {

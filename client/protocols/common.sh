@@ -246,6 +246,8 @@ rates_up() { words "$1" | sort -g; }
 #   osc_point AMP FREQ CYCLES SKIP   oscillate, wait, print get-moduli's reply
 #   moduli_row LINE                  amp freq G' G'_err G'' G''_err tan_d tan_d_err
 #                                    |eta*| |eta*|_err |G*| sigma0 i3 i5 analysed (TSV)
+#   osc_sweep TSV LOG CYCLES SKIP SAY AMP:FREQ ...
+#                                    osc_point at each pair, moduli_row each into TSV
 #   plot_png FILE.gp FILE.png        gnuplot, never leaving an old or a half-written PNG
 #   has_positive_moduli FILE         whether some row has G' > 0 and G'' > 0
 #   crossings FILE XCOL Y1 E1 Y2 E2  where Y1 - Y2 changes sign along FILE's rows: the
@@ -350,6 +352,24 @@ moduli_row() {
             td = gp != 0 ? gpp / gp : "nan"
             print a, w, gp, ep, gpp, epp, td, td_e, gs / w, es_e, gs, a * gs, num("i3"), num("i5"), num("analysed")
         }'
+}
+
+# osc_sweep TSV LOG CYCLES SKIP SAY AMP:FREQ ...: an oscillation (osc_point) at each
+# (amplitude, frequency) in turn; the replies go to LOG, a moduli_row each to TSV (written
+# as TSV.tmp, moved to TSV once every point is in), and after each point the awk program
+# SAY, given that row, writes the line said about it.
+osc_sweep() {
+    local tsv=$1 log=$2 cycles=$3 skip=$4 prog=$5 pt reply
+    shift 5
+    printf '%b\n' "$MODULI_HEADER" > "$tsv.tmp"
+    : > "$log"
+    for pt in "$@"; do
+        reply=$(osc_point "${pt%%:*}" "${pt#*:}" "$cycles" "$skip")
+        printf '%s\n' "$reply" >> "$log"
+        moduli_row "$reply" >> "$tsv.tmp"
+        say "$(tail -n 1 "$tsv.tmp" | awk "$prog")"
+    done
+    mv "$tsv.tmp" "$tsv"
 }
 MODULI_HEADER='gamma0\tomega\tGp\tGp_err\tGpp\tGpp_err\ttan_delta\ttan_delta_err\teta_star\teta_star_err\tG_star\tsigma0\tI3_I1\tI5_I1\tcycles'
 

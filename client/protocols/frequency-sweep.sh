@@ -96,15 +96,11 @@ LOG=$OUT/frequency-sweep.log
 TXT=$OUT/frequency-sweep.txt
 say "phi=$PHI n=$N gamma0=$AMP, omega from $FROM to $TO ($(words "$FREQS" | wc -l) points) -> $OUT"
 
-printf '%b\n' "$MODULI_HEADER" > "$TSV.tmp"
-: > "$LOG"
-for w in $FREQS; do
-    reply=$(osc_point "$AMP" "$w" "$CYCLES" "$SKIP")
-    printf '%s\n' "$reply" >> "$LOG"
-    moduli_row "$reply" >> "$TSV.tmp"
-    say "$(tail -n 1 "$TSV.tmp" | awk '{ printf "omega=%.4g G'"'"'=%.4g +- %.2g  G'"''"'=%.4g +- %.2g  tan d=%.3g", $2, $3, $4, $5, $6, $7 }')"
-done
-mv "$TSV.tmp" "$TSV"
+points=()
+for w in $FREQS; do points+=("$AMP:$w"); done
+osc_sweep "$TSV" "$LOG" "$CYCLES" "$SKIP" \
+    '{ printf "omega=%.4g G'"'"'=%.4g +- %.2g  G'"''"'=%.4g +- %.2g  tan d=%.3g", $2, $3, $4, $5, $6, $7 }' \
+    "${points[@]}"
 
 # The analysis, from the table alone.  Crossings are looked for from low omega up.
 SORTED=$OUT/.frequency-sweep.up.tsv
