@@ -56,7 +56,7 @@ dl_cleanup() {
         wait "$DL_PID" 2>/dev/null
     fi
     for n in $(jobs -p); do kill -KILL "$n" 2>/dev/null; done
-    if [ -n "$DL_KEEP" ]; then
+    if [ -n "${DL_KEEP:-}" ]; then
         echo "# kept $DL_TMP"
     elif [ -n "$DL_TMP" ]; then
         rm -rf "$DL_TMP"

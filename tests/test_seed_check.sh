@@ -9,26 +9,15 @@
 #    samples reporting half their deviation: chi2/dof near 4, ratio near 2.
 #  - A seed twice in one group, a table without an error column, too few seeds: refused.
 #
-# usage: test_seed_check.sh BINDIR      (ctest passes the build's bin/ directory; unused)
+# usage: test_seed_check.sh BINDIR      (ctest passes the build's bin/ directory)
 set -u
 SRC=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 SC=$SRC/client/campaign/seed-check.sh
-tmp=$(mktemp -d /tmp/seed-check-test.XXXXXX)
-trap 'rm -rf "$tmp"' EXIT
-export LC_ALL=C
-passed=0
-failed=0
-check() { # check DESCRIPTION COMMAND...: passes when COMMAND succeeds
-    local what=$1
-    shift
-    if "$@"; then
-        passed=$((passed + 1))
-        echo "ok   $what"
-    else
-        failed=$((failed + 1))
-        echo "FAIL $what"
-    fi
-}
+# shellcheck source=tests/daemon_lib.sh
+source "$SRC/tests/daemon_lib.sh"
+dl_init test_seed_check "$1" # its temporary directory and checks; no daemon is started
+tmp=$DL_TMP
+check() { dl_check "$@"; }
 # near FILE COLUMN ROW VALUE TOL: the value in COLUMN of data row ROW is VALUE within TOL
 near() {
     awk -F'\t' -v col="$2" -v row="$3" -v want="$4" -v tol="$5" '
@@ -122,5 +111,4 @@ check "--vary with a non-name is refused (exit $st)" [ $st != 0 ]
 st=$?
 check "a missing directory is refused (exit $st)" bash -c "[ $st != 0 ] && grep -q 'no directory' '$tmp/log'"
 
-echo "test_seed_check: $passed passed, $failed failed"
-[ "$failed" = 0 ]
+dl_finish
