@@ -153,11 +153,17 @@ for g in "${GROUPS_[@]}"; do
     FILES+=("$f")
     TITLES+=("$(title_of "$g")")
 done
-plotlist() { # plotlist USING STYLE [extra]: a "plot for" over the groups
-    local i s=""
-    for i in "${!FILES[@]}"; do
+# grouplot ARRAY USING STYLE [notitle]: the plot clauses of one curve per group (phi, N), from
+# the files in the array named ARRAY (one per group, in the order of TITLES), each titled by
+# its group unless notitle.
+grouplot() {
+    local -n gp_files=$1
+    local i s="" t
+    for i in "${!gp_files[@]}"; do
+        t="title '${TITLES[$i]}'"
+        [ -z "${4:-}" ] || t=notitle
         s+="${s:+, \\
-    }'${FILES[$i]}' skip 1 using $1 with $2 lt $((i + 1)) title '${TITLES[$i]}'"
+    }'${gp_files[$i]}' skip 1 using $2 with $3 lt $((i + 1)) $t"
     done
     printf '%s\n' "$s"
 }
@@ -171,12 +177,12 @@ $LOGX; $LOGY
 set key top left title '{/Symbol f}'
 set xlabel 'shear rate {/Symbol g}dot'
 set ylabel 'shear stress {/Symbol s}'
-plot $(plotlist 1:2:3 'yerrorlines pt 7 ps 0.9')
+plot $(grouplot FILES 1:2:3 'yerrorlines pt 7 ps 0.9')
 unset logscale y; set format y '%g'
 set key bottom right title '{/Symbol f}'
 set ylabel 'effective friction {/Symbol s}/p'
 set yrange [0:*]
-plot $(plotlist 1:6:7 'yerrorlines pt 7 ps 0.9'), 0.3 with lines dt 2 lc rgb '#444444' title 'paper: 0.3'
+plot $(grouplot FILES 1:6:7 'yerrorlines pt 7 ps 0.9'), 0.3 with lines dt 2 lc rgb '#444444' title 'paper: 0.3'
 unset multiplot
 EOF
 cat > "$FD/fig2.gp" << EOF
@@ -189,7 +195,7 @@ $LOGX; $LOGY
 set key top left title '{/Symbol f}'
 set xlabel 'shear stress {/Symbol s}'
 set ylabel 'viscosity {/Symbol h} = {/Symbol s}/{/Symbol g}dot'
-plot $(plotlist 2:4:3:5 'xyerrorlines pt 7 ps 0.9')
+plot $(grouplot FILES 2:4:3:5 'xyerrorlines pt 7 ps 0.9')
 EOF
 
 # ---- Fig. 3: stress distributions at one rate
@@ -325,16 +331,6 @@ for g in "${GROUPS_[@]}"; do
     } > "$f"
     XFILES+=("$f")
 done
-xplot() { # xplot USING STYLE [notitle]
-    local i s="" t
-    for i in "${!XFILES[@]}"; do
-        t="title '${TITLES[$i]}'"
-        [ -z "${3:-}" ] || t=notitle
-        s+="${s:+, \\
-    }'${XFILES[$i]}' skip 1 using $1 with $2 lt $((i + 1)) $t"
-    done
-    printf '%s\n' "$s"
-}
 cat > "$FD/fig5.gp" << EOF
 # Fig. 5: correlation length against rate of $DIR (gnuplot $FD/fig5.gp)
 $(term 1500 520)
@@ -347,18 +343,18 @@ set xlabel 'shear rate {/Symbol g}dot'
 set ylabel '{/Symbol x} from the fit A e^{-x/a} + B e^{-x/{/Symbol x}}'
 set yrange [0:*]
 set title "{/Symbol x} (the paper's length), where the fit converged" font ',11'
-$(if finite xi "${XFILES[@]}"; then echo "plot $(xplot 1:2:3 'yerrorlines pt 7 ps 0.9')"
+$(if finite xi "${XFILES[@]}"; then echo "plot $(grouplot XFILES 1:2:3 'yerrorlines pt 7 ps 0.9')"
   else empty_panel "no fit of {/Symbol x} converged" "$XR"; fi)
 set title 'integral length {/Symbol x}_{int}: C_v integrated up to its first zero x_0 (dashed)' font ',11'
 set ylabel '{/Symbol x}_{int}, x_0'
-$(if finite xi_int "${XFILES[@]}"; then echo "plot $(xplot 1:6:7 'yerrorlines pt 7 ps 0.9'), $(xplot 1:5 'lines dt 2' notitle)"
-  elif finite x_zero "${XFILES[@]}"; then echo "plot $(xplot 1:5 'linespoints pt 7 ps 0.9')"
+$(if finite xi_int "${XFILES[@]}"; then echo "plot $(grouplot XFILES 1:6:7 'yerrorlines pt 7 ps 0.9'), $(grouplot XFILES 1:5 'lines dt 2' notitle)"
+  elif finite x_zero "${XFILES[@]}"; then echo "plot $(grouplot XFILES 1:5 'linespoints pt 7 ps 0.9')"
   else empty_panel "no integral length (C_v never sampled)" "$XR"; fi)
 set title 'minimum of C_v(x) (Olsson-Teitel); dashed: the smallest L/2' font ',11'
 set ylabel 'x_{min}: position of the minimum of C_v(x)'
 unset key
 set yrange [0:$(awk -v l="$LHALF_MIN" 'BEGIN { printf "%.1f", 1.1 * l }')]
-$(if finite x_min "${XFILES[@]}"; then echo "plot $(xplot 1:4 'linespoints pt 7 ps 0.9'), $LHALF_MIN with lines dt 2 lc rgb '#444444' notitle"
+$(if finite x_min "${XFILES[@]}"; then echo "plot $(grouplot XFILES 1:4 'linespoints pt 7 ps 0.9'), $LHALF_MIN with lines dt 2 lc rgb '#444444' notitle"
   else empty_panel "C_v(x) has no interior minimum" "$XR"; fi)
 unset multiplot
 EOF
@@ -379,16 +375,6 @@ for g in "${GROUPS_[@]}"; do
     } > "$f"
     DFILES+=("$f")
 done
-dplot() { # dplot USING STYLE [notitle]
-    local i s="" t
-    for i in "${!DFILES[@]}"; do
-        t="title '${TITLES[$i]}'"
-        [ -z "${3:-}" ] || t=notitle
-        s+="${s:+, \\
-    }'${DFILES[$i]}' skip 1 using $1 with $2 lt $((i + 1)) $t"
-    done
-    printf '%s\n' "$s"
-}
 cat > "$FD/fig6.gp" << EOF
 # Fig. 6: dissipation of $DIR (gnuplot $FD/fig6.gp)
 $(term 1600 540)
@@ -401,21 +387,21 @@ set xlabel '{/Symbol x}^2 (fit converged)'
 set ylabel '{/Symbol G}/(N {/Symbol g}dot^2) = {/Symbol z}<{/Symbol d}v^2>/{/Symbol g}dot^2'
 set title "the paper's main panel" font ',11'
 $(if finite xi2 "${DFILES[@]}" && finite gamma_n "${DFILES[@]}"; then
-    echo "plot $(dplot 2:4:3:5 'xyerrorbars pt 7 ps 1'), x with lines dt 2 lc rgb '#444444' title 'prefactor 1'"
+    echo "plot $(grouplot DFILES 2:4:3:5 'xyerrorbars pt 7 ps 1'), x with lines dt 2 lc rgb '#444444' title 'prefactor 1'"
   else empty_panel "no fit of {/Symbol x} converged" "[0.1:100]" "[0.1:100]"; fi)
 set xlabel '{/Symbol x}_{int}^2 (integral of C_v up to its first zero)'
 set title 'the same against the integral length, at every point' font ',11'
 $(if finite xi_int2 "${DFILES[@]}" && finite gamma_n "${DFILES[@]}"; then
-    echo "plot $(dplot 11:4:12:5 'xyerrorbars pt 7 ps 1'), x with lines dt 2 lc rgb '#444444' title 'prefactor 1'"
+    echo "plot $(grouplot DFILES 11:4:12:5 'xyerrorbars pt 7 ps 1'), x with lines dt 2 lc rgb '#444444' title 'prefactor 1'"
   elif finite x02 "${DFILES[@]}" && finite gamma_n "${DFILES[@]}"; then
-    echo "plot $(dplot 10:4:5 'yerrorbars pt 7 ps 1'), x with lines dt 2 lc rgb '#444444' title 'prefactor 1 (x_0^2: no xi_int in these results)'"
+    echo "plot $(grouplot DFILES 10:4:5 'yerrorbars pt 7 ps 1'), x with lines dt 2 lc rgb '#444444' title 'prefactor 1 (x_0^2: no xi_int in these results)'"
   else empty_panel "no length of C_v" "[0.1:100]" "[0.1:100]"; fi)
 set xlabel 'shear rate {/Symbol g}dot'
 set ylabel 'viscosity'
 set title "the paper's inset: lines {/Symbol h} = {/Symbol s}/{/Symbol g}dot, symbols {/Symbol h}_v = {/Symbol G}/(L^2{/Symbol g}dot^2)" font ',11'
 unset key
-plot $(dplot 1:6 'lines lw 1.5' notitle), \\
-     $(dplot 1:8:9 'yerrorbars pt 7 ps 0.9')
+plot $(grouplot DFILES 1:6 'lines lw 1.5' notitle), \\
+     $(grouplot DFILES 1:8:9 'yerrorbars pt 7 ps 0.9')
 unset multiplot
 EOF
 
