@@ -3,7 +3,7 @@
 # results tables whose answers are known.
 #  - Four seeds with values 1..4 and errors 1: mean 2.5, sem sqrt(5/3)/2, ratio sqrt(5/3),
 #    chi2/dof 5/3; the same seeds shifted by 1 at a quarter of the dt: rel -1/3.5 and
-#    z = -1/sqrt(2 sem^2).
+#    z = -1/sqrt(2 sem^2); the parameters as collect.sh writes them (commas, any order).
 #  - 300 groups of 5 Gaussian samples (awk's generator, Box-Muller) whose reported errors
 #    are their true standard deviation: pooled chi2/dof within 4 sigma of 1; the same
 #    samples reporting half their deviation: chi2/dof near 4, ratio near 2.
@@ -32,15 +32,15 @@ HDR=$'id\tphi\trate\tn\tseed\tparams\tsigma\tsigma_err\tp\tp_err\tmu_eff\tmu_eff
 # ---- the analytic case
 mkdir -p "$tmp/a" "$tmp/b"
 {
-    printf '%s\n' "$HDR"
+    printf '%s\tln_sd\tln_sd_err\n' "$HDR"
     for s in 1 2 3 4; do
-        printf 'phi0.80_rate1e-5_n100_seed%s_dt0.19\t0.80\t1.01e-5\t100\t%s\tdt=0.19 mu=1\t%s\t1\t%s\t0.5\t0.3\t0.01\n' $s $s $s $((2 * s))
+        printf 'phi0.80_rate1e-5_n100_seed%s_dt0.19\t0.80\t1.01e-5\t100\t%s\tdt=0.19,mu=1\t%s\t1\t%s\t0.5\t0.3\t0.01\t0.%s\t0.05\n' $s $s $s $((2 * s)) $s
     done
 } > "$tmp/a/results.tsv"
 {
     printf '%s\n' "$HDR"
     for s in 1 2 3 4; do
-        printf 'phi0.8_rate1e-5_n100_seed%s_dt0.0475\t0.8\t1.0e-5\t100\t%s\tmu=1 dt=0.0475\t%s\t1\t%s\t0.5\tnan\t0.01\n' $s $s $((s + 1)) $((2 * s))
+        printf 'phi0.8_rate1e-5_n100_seed%s_dt0.0475\t0.8\t1.0e-5\t100\t%s\tmu=1,dt=0.0475\t%s\t1\t%s\t0.5\tnan\t0.01\n' $s $s $((s + 1)) $((2 * s))
     done
 } > "$tmp/b/results.tsv"
 "$SC" "$tmp/a" "$tmp/b" > "$tmp/log" 2>&1
@@ -56,6 +56,8 @@ check "analytic: p = 2, 4, 6, 8 with errors 0.5: ratio 2 sqrt(20/3), chi2/dof 80
     near '$G' p_ratio 1 5.16398 1e-5 && near '$G' p_chi2_dof 1 26.6667 1e-4"
 check "analytic: a nan value is left out (mu_eff_k 0 in the second group)" bash -c "$(declare -f near)
     near '$G' mu_eff_k 2 0 0 && near '$G' mu_eff_k 1 4 0"
+check "analytic: ln_sd where a table has it (0.1..0.4 +- 0.05: chi2/dof 20/3), k 0 where not" bash -c "$(declare -f near)
+    near '$G' ln_sd 1 0.25 1e-9 && near '$G' ln_sd_chi2_dof 1 6.66667 1e-4 && near '$G' ln_sd_k 2 0 0"
 check "analytic: dt compared, A the smaller dt, other parameters in any order" bash -c "$(declare -f near)
     [ \$(wc -l < '$V') = 2 ] && near '$V' dt_A 1 0.0475 0 && near '$V' dt_B 1 0.19 0 &&
     near '$V' sigma_rel 1 -0.285714 1e-5 && near '$V' sigma_z 1 -1.09545 1e-4 && near '$V' p_rel 1 0 0"

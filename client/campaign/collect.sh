@@ -47,7 +47,7 @@ case ${1:-} in -h | --help | '') sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{
 DIR=$1
 [ -d "$DIR/points" ] || die "$DIR is not a campaign directory (no points/)"
 
-COLS="id phi rate n seed skip measure L sigma sigma_err p p_err eta eta_err mu_eff mu_eff_err n1 n1_err samples window steady reliable drift drift_err power power_err diss_drag diss_drag_err diss_dashpot diss_dashpot_err diss_fric diss_fric_err z z_err frac_slide frac_slide_err dv2 dv2_err budget eta_diss eta_diss_err gamma_n gamma_n_err fric_share xi xi_err xi_fit a_short A B chi2_dof x_min C_min corr_samples x_zero bc bimodal ashman_d mu1 sigma1 w1 mu2 sigma2 w2 hist_n hist_outside bc_lin bimodal_lin params resumed sessions wall_s cpu_s steps psteps_per_s x_zero_err xi_int xi_int_err modes dip_sig sw_low sw_high sw_bimodal switches switch_rate dwell_solid dwell_solid_err dwell_fluid dwell_fluid_err frac_solid"
+COLS="id phi rate n seed skip measure L sigma sigma_err p p_err eta eta_err mu_eff mu_eff_err n1 n1_err samples window steady reliable drift drift_err power power_err diss_drag diss_drag_err diss_dashpot diss_dashpot_err diss_fric diss_fric_err z z_err frac_slide frac_slide_err dv2 dv2_err budget eta_diss eta_diss_err gamma_n gamma_n_err fric_share xi xi_err xi_fit a_short A B chi2_dof x_min C_min corr_samples x_zero bc bimodal ashman_d mu1 sigma1 w1 mu2 sigma2 w2 hist_n hist_outside bc_lin bimodal_lin params resumed sessions wall_s cpu_s steps psteps_per_s x_zero_err xi_int xi_int_err modes dip_sig sw_low sw_high sw_bimodal switches switch_rate dwell_solid dwell_solid_err dwell_fluid dwell_fluid_err frac_solid ln_sd ln_sd_err n_eff"
 
 # rheod-series beside the rheod in use ($RHEOD), else on PATH, else this tree's build
 SERIES_TOOL=
@@ -137,6 +137,11 @@ for pd in "$DIR"/points/*/; do
             r["xi_int"] = g("get-corr.xi_int"); r["xi_int_err"] = g("get-corr.xi_int_err")
             r["modes"] = g("hlog.modes"); r["dip_sig"] = g("hlog.dip_sig")
             r["bc_lin"] = g("hlin.bc"); r["bimodal_lin"] = g("hlin.bimodal")
+            # the width of P(ln sigma): its standard deviation, with the error of an sd of
+            # n_eff independent samples, sd / sqrt(2 n_eff) (n_eff: the samples of get-hist over
+            # twice their correlation time)
+            r["ln_sd"] = g("hlog.sd"); r["n_eff"] = g("hlog.n_eff")
+            r["ln_sd_err"] = (num(r["ln_sd"]) && num(r["n_eff"]) && r["n_eff"] > 0) ? sprintf("%.6g", r["ln_sd"] / sqrt(2 * r["n_eff"])) : "nan"
             split("low:sw_low high:sw_high bimodal:sw_bimodal switches rate_strain:switch_rate dwell_strain_solid:dwell_solid dwell_strain_solid_err:dwell_solid_err dwell_strain_fluid:dwell_fluid dwell_strain_fluid_err:dwell_fluid_err frac_solid", W, " ")
             for (i in W) { m = split(W[i], kk, ":"); r[(m == 2) ? kk[2] : kk[1]] = g("sw." kk[1]) }
             p = ""

@@ -9,7 +9,8 @@
 # as compare.sh), n and the model parameters (the params column, word order ignored).  A
 # group of K >= --min-seeds (default 2) different seeds is a set of independent samples of
 # one state; for Q = sigma, p, mu_eff (each with rheod's error e_i, one standard error of
-# its window) it gives
+# its window) and, where the tables have it, ln_sd (the width of P(ln sigma), with the
+# error collect.sh gives it) it gives
 #   k          the seeds with a value and an error > 0
 #   mean sem   the seeds' mean and its error from their scatter, sd / sqrt(k)
 #   ratio      sd / rms(e_i): the scatter of one sample against the error it reports
@@ -69,14 +70,15 @@ awk -F'\t' -v OFS='\t' -v vary="$VARY" -v minseeds="$MINSEEDS" \
 function isnum(v) { return v ~ /^[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$/ }
 function key(v) { return sprintf("%.6g", v + 0) }
 function g(v) { return (v == "nan") ? "nan" : sprintf("%.6g", v) }
-# the params column with its words sorted, without KEY=...; the value of KEY in *val
+# the params column (words separated by commas, as collect.sh writes it, or blanks) with its
+# words sorted and joined by commas, without KEY=...; the value of KEY in vval
 function norm(s, without,    w, nw, i, j, t, out) {
-    nw = split(s, w, " ")
+    nw = split(s, w, /[ ,]/)
     for (i = 2; i <= nw; i++) for (j = i; j > 1 && w[j - 1] > w[j]; j--) { t = w[j]; w[j] = w[j - 1]; w[j - 1] = t }
     out = ""; vval = ""
     for (i = 1; i <= nw; i++) {
         if (without != "" && index(w[i], without "=") == 1) { vval = substr(w[i], length(without) + 2); continue }
-        out = out (out == "" ? "" : " ") w[i]
+        out = out (out == "" ? "" : ",") w[i]
     }
     return out == "" ? "-" : out
 }
@@ -113,19 +115,20 @@ FNR == 1 {
         vk[gk] = gphi[gk] SUBSEP grate[gk] SUBSEP gn[gk] SUBSEP rest; vv[gk] = vval; vrest[gk] = rest
     }
     m = ++ng[gk]
-    for (q = 1; q <= 3; q++) {
+    for (q = 1; q <= nq; q++) {
+        if (!(Q[q] in h) || !((Q[q] "_err") in h)) continue
         v = $h[Q[q]]; e = $h[Q[q] "_err"]
         if (isnum(v) && isnum(e) && e + 0 > 0) { c = ++cnt[gk, q]; X[gk, q, c] = v + 0; E[gk, q, c] = e + 0 }
     }
 }
-BEGIN { Q[1] = "sigma"; Q[2] = "p"; Q[3] = "mu_eff" }
+BEGIN { nq = split("sigma p mu_eff ln_sd", Q, " ") }
 END {
     if (bad) exit 1
     hdr = "phi\trate\tn\tparams\tseeds"
-    for (q = 1; q <= 3; q++) hdr = hdr "\t" Q[q] "_k\t" Q[q] "\t" Q[q] "_sem\t" Q[q] "_ratio\t" Q[q] "_chi2_dof"
+    for (q = 1; q <= nq; q++) hdr = hdr "\t" Q[q] "_k\t" Q[q] "\t" Q[q] "_sem\t" Q[q] "_ratio\t" Q[q] "_chi2_dof"
     print hdr > gtsv
     printf "%-7s %-8s %-5s %-22s %-5s", "phi", "rate", "n", "params", "seeds"
-    for (q = 1; q <= 3; q++) printf " | %-6s %-11s %-10s %-6s %-8s", Q[q] " k", "mean", "sem", "ratio", "chi2/dof"
+    for (q = 1; q <= nq; q++) printf " | %-6s %-11s %-10s %-6s %-8s", Q[q] " k", "mean", "sem", "ratio", "chi2/dof"
     printf "\n"
     shown = 0
     for (i = 1; i <= ngroups; i++) {
@@ -134,7 +137,7 @@ END {
         shown++
         line = gphi[gk] OFS grate[gk] OFS gn[gk] OFS gpar[gk] OFS ng[gk]
         printf "%-7s %-8s %-5s %-22s %-5s", gphi[gk], grate[gk], gn[gk], gpar[gk], ng[gk]
-        for (q = 1; q <= 3; q++) {
+        for (q = 1; q <= nq; q++) {
             k = cnt[gk, q] + 0; mean = sem = ratio = chi = "nan"
             if (k >= 2) {
                 s = 0; se2 = 0; w = 0; sw = 0
@@ -155,13 +158,13 @@ END {
     close(gtsv)
     if (!shown) { printf "seed-check.sh: no point has %d seeds or more\n", minseeds > "/dev/stderr"; exit 3 }
     printf "\npooled over the groups:"
-    for (q = 1; q <= 3; q++)
+    for (q = 1; q <= nq; q++)
         if (pdof[q] > 0) printf "  %s chi2/dof = %.3g (dof %d, expected 1 +- %.2g)", Q[q], pchi[q] / pdof[q], pdof[q], sqrt(2 / pdof[q])
     printf "\n"
 
     # ---- groups that differ only in KEY, where it takes exactly two values
     hdr = "phi\trate\tn\tparams\t" vary "_A\t" vary "_B\tk_A\tk_B"
-    for (q = 1; q <= 3; q++) hdr = hdr "\t" Q[q] "_A\t" Q[q] "_A_sem\t" Q[q] "_B\t" Q[q] "_B_sem\t" Q[q] "_rel\t" Q[q] "_z"
+    for (q = 1; q <= nq; q++) hdr = hdr "\t" Q[q] "_A\t" Q[q] "_A_sem\t" Q[q] "_B\t" Q[q] "_B_sem\t" Q[q] "_rel\t" Q[q] "_z"
     print hdr > vtsv
     npairs = 0
     for (i = 1; i <= ngroups; i++) {
@@ -179,12 +182,12 @@ END {
         if (!npairs++) {
             printf "\n%s: groups that differ only in %s (B - A; z from the scatter of the seeds)\n", vary, vary
             printf "%-7s %-8s %-5s %-8s %-8s %-7s", "phi", "rate", "n", vary "_A", vary "_B", "seeds"
-            for (q = 1; q <= 3; q++) printf " | %-10s %-7s", Q[q] " rel", "z"
+            for (q = 1; q <= nq; q++) printf " | %-10s %-7s", Q[q] " rel", "z"
             printf "\n"
         }
         line = gphi[a] OFS grate[a] OFS gn[a] OFS vrest[a] OFS vv[a] OFS vv[b] OFS ng[a] OFS ng[b]
         printf "%-7s %-8s %-5s %-8s %-8s %-7s", gphi[a], grate[a], gn[a], vv[a], vv[b], ng[a] "," ng[b]
-        for (q = 1; q <= 3; q++) {
+        for (q = 1; q <= nq; q++) {
             ma = mb = sa = sb = rel = z = "nan"
             if (((a, q) in gmean) && ((b, q) in gmean)) {
                 ma = gmean[a, q]; mb = gmean[b, q]; sa = gsem[a, q]; sb = gsem[b, q]
