@@ -4,7 +4,8 @@
 #     and the fractions; --auto puts the thresholds at the two levels and counts the same;
 #   - a live daemon: its stress streamed at every step with the detector armed; the tool
 #     fed the streamed table with the same thresholds gives the daemon's own get-switches;
-#   - bad input: a missing column, a malformed row, thresholds out of order.
+#   - bad input: a missing column, a malformed row, thresholds out of order;
+#   - client/campaign/switching.sh over a campaign directory of such series.
 #
 # usage: test_series_tool.sh BINDIR
 source "$(dirname "$0")/daemon_lib.sh"
@@ -84,6 +85,50 @@ st=$?
 dl_check "thresholds out of order: exit 2" bash -c "[ $st = 2 ] && grep -q 'low < high' '$T/err'"
 "$TOOL" switches "$T/tele.tsv" --low 1e-4 > /dev/null 2> "$T/err"
 dl_check "a low threshold without a high one: exit 2" test $? = 2
+
+# ---- client/campaign/switching.sh over a campaign directory: the telegraph at phi 0.8, a
+# series that stays fluid at 0.79, a point not finished and one without a series (left out)
+SW=$(cd "$(dirname "$0")/.." && pwd)/client/campaign/switching.sh
+C=$T/camp
+mkpoint() { # mkpoint ID PHI RATE [finished|""] [SERIES_FILE]
+    mkdir -p "$C/points/$1"
+    printf '# test\nphi=%s rate=%s n=100 seed=1 skip=0 measure=1\n' "$2" "$3" > "$C/points/$1/point.txt"
+    [ "${4:-}" != finished ] || : > "$C/points/$1/done"
+    [ -z "${5:-}" ] || cp "$5" "$C/points/$1/series.tsv"
+}
+awk 'BEGIN { srand(5); print "step\ttime\tstrain\tgdot\tsxy"
+    for (i = 1; i <= 1200; i++) printf "%d\t%d\t%.6f\t0.001\t%.8g\n", i, i, i * 0.001, 1e-4 * (1 + 0.05 * (rand() - 0.5)) }' > "$T/flat.tsv"
+mkpoint phi0.8_rate1e-3 0.8 1e-3 finished "$T/tele.tsv"
+mkpoint phi0.79_rate1e-3 0.79 1e-3 finished "$T/flat.tsv"
+mkpoint phi0.8_rate1e-4 0.8 1e-4 "" "$T/tele.tsv"
+mkpoint phi0.8_rate1e-2 0.8 1e-2 finished
+PATH=$DL_BIN:$PATH "$SW" "$C" --low 2e-4 --high 5e-4 --name t --figdir "$T/figs" > "$T/out" 2> "$T/err"
+st=$?
+R=$C/switching-t.tsv
+row() { awk -F'\t' -v id="$1" -v c="$2" 'NR == 1 { for (i = 1; i <= NF; i++) h[$i] = i; next } $1 == id { print $h[c] }' "$R"; }
+dl_check "switching.sh: runs (exit $st), the two finished points with a series only" \
+    bash -c "[ $st = 0 ] && [ \$(tail -n +2 '$R' | wc -l) = 2 ]"
+dl_check "switching.sh: the telegraph's 15 switches, 7 solid dwells of 0.05, a third of it solid" \
+    bash -c "$(declare -f row near); R='$R'
+        [ \$(row phi0.8_rate1e-3 switches) = 15 ] && [ \$(row phi0.8_rate1e-3 n_solid) = 7 ] &&
+        near \$(row phi0.8_rate1e-3 dwell_solid) 0.05 0.002 && near \$(row phi0.8_rate1e-3 frac_solid) 0.3333 0.01"
+dl_check "switching.sh: the mean stress of the telegraph, 4e-4 (2/3 at 1e-4, 1/3 at 1e-3)" \
+    bash -c "$(declare -f row near); R='$R'; near \$(row phi0.8_rate1e-3 sigma_mean) 4e-4 1e-5"
+dl_check "switching.sh: the fluid series has no switch and no solid time" \
+    bash -c "$(declare -f row); R='$R'; [ \$(row phi0.79_rate1e-3 switches) = 0 ] && [ \$(row phi0.79_rate1e-3 frac_solid) = 0 ]"
+if command -v gnuplot > /dev/null; then
+    dl_check "switching.sh: the figure is a PNG, no temporary left" \
+        bash -c "[ \"\$(head -c 8 '$T/figs/t.png' | od -An -tx1 | tr -d ' \n')\" = 89504e470d0a1a0a ] && [ ! -e '$T/figs/.t.png.tmp' ]"
+fi
+PATH=$DL_BIN:$PATH "$SW" "$C" --low 2e-4 --high 5e-4 --name t2 --phis 0.79 --figdir "$T/figs" > /dev/null 2>&1
+dl_check "switching.sh --phis 0.79: only that point" test "$(tail -n +2 "$C/switching-t2.tsv" | cut -f 2)" = 0.79
+PATH=$DL_BIN:$PATH "$SW" "$C" --low 5e-4 --high 2e-4 > /dev/null 2> "$T/err"
+st=$?
+dl_check "switching.sh: thresholds out of order refused (exit $st)" bash -c "[ $st = 1 ] && grep -q '0 < --low < --high' '$T/err'"
+PATH=$DL_BIN:$PATH "$SW" "$C" --low 2e-4 --high 5e-4 --phis 0.5 --figdir "$T/figs" > /dev/null 2> "$T/err"
+st=$?
+dl_check "switching.sh: no point with a series at the phi asked: an error (exit $st)" \
+    bash -c "[ $st = 1 ] && grep -q 'streamed its stress' '$T/err'"
 
 dl_stop
 dl_finish
