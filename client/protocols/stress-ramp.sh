@@ -188,6 +188,9 @@ fi
 ctl stop > /dev/null
 
 GP=$OUT/stress-ramp.gp
+# A stress the sample holds at rest (the motor arrested: mean rate 0 or below 1e-9) has no
+# place on a log rate axis: it is drawn at the left edge, below the smallest rate measured.
+XARR=$(awk -F'\t' 'NR > 1 && $1 > 0 { if (m == "" || $1 < m) m = $1 } END { if (m == "") m = 1e-6; printf "%.3g", m / 3 }' "$RATE_CURVE")
 cat > "$GP" << EOF
 # Flow curve under stress control against rate control (phi=$PHI, N=$N): gnuplot $GP
 $(png_terminal 900 650)
@@ -198,9 +201,13 @@ set logscale xy
 set format x '10^{%T}'
 set format y '10^{%T}'
 set key top left
-set xlabel 'shear rate {/Symbol g}dot'
+set xlabel 'shear rate {/Symbol g}dot (at the left edge: held at rest, the rate 0)'
 set ylabel 'shear stress {/Symbol s}'
+set xrange [$XARR / 2:*]
+set arrow from $XARR * 1.6, graph 0 to $XARR * 1.6, graph 1 nohead dt 3 lc rgb '#888888'
 plot '$RATE_CURVE' skip 1 using 1:2:3 with yerrorbars pt 7 ps 1.3 lc rgb '#1f77b4' title 'rate control', \\
+     '$OUT/curve-up.tsv' skip 1 using (\$3 <= 1e-9 ? $XARR : 1/0):2 with points pt 8 ps 1.8 lc rgb '#d62728' title 'stress control, up: at rest', \\
+     '$OUT/curve-down.tsv' skip 1 using (\$3 <= 1e-9 ? $XARR * 1.25 : 1/0):2 with points pt 10 ps 1.8 lc rgb '#2ca02c' title 'stress control, down: at rest', \\
      '$OUT/curve-up.tsv' skip 1 using 3:2:4 with xerrorbars pt 9 lc rgb '#d62728' title 'stress control, up', \\
      '' skip 1 using 3:2 with lines lc rgb '#d62728' notitle, \\
      '$OUT/curve-down.tsv' skip 1 using 3:2:4 with xerrorbars pt 11 lc rgb '#2ca02c' title 'stress control, down', \\
