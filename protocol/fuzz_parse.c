@@ -19,18 +19,11 @@
 #include "addr.h"
 #include "error.h"
 #include "format.h"
+#include "fuzz_require.h"
 #include "line.h"
 #include "parse.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
-
-#define REQUIRE(c)                                                                                 \
-    do {                                                                                           \
-        if (!(c)) {                                                                                \
-            fprintf(stderr, "%s:%d: property failed: %s\n", __FILE__, __LINE__, #c);               \
-            abort();                                                                               \
-        }                                                                                          \
-    } while (0)
 
 static proto_req req, req2;
 static char rebuilt[2 * PROTO_MAX_LINE + 2];

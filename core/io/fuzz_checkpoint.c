@@ -21,17 +21,10 @@
 
 #include "checkpoint.h"
 #include "error.h"
+#include "fuzz_require.h"
 #include "state.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
-
-#define REQUIRE(c)                                                                                 \
-    do {                                                                                           \
-        if (!(c)) {                                                                                \
-            fprintf(stderr, "%s:%d: property failed: %s\n", __FILE__, __LINE__, #c);               \
-            abort();                                                                               \
-        }                                                                                          \
-    } while (0)
 
 static char in_path[64], out_path[64];
 static int inprocess = -1;
