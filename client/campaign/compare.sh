@@ -79,9 +79,7 @@ trap 'rm -rf "$work"' EXIT
 # side phikey ratekey phi nominal_rate n rate sigma sigma_err p p_err mu_eff mu_eff_err id
 for side in A B; do
     if [ $side = A ]; then d=$A; else d=$B; fi
-    awk -F'\t' -v OFS='\t' -v side=$side -v phis="$PHIS" -v nsel="$NSEL" '
-    function isnum(v) { return v ~ /^[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$/ }
-    function key(v) { return sprintf("%.6g", v + 0) }
+    awk -F'\t' -v OFS='\t' -v side=$side -v phis="$PHIS" -v nsel="$NSEL" "$CAMPAIGN_AWK"'
     BEGIN { np = split(phis, P, ","); for (i = 1; i <= np; i++) want[key(P[i])] = 1 }
     NR == 1 {
         for (i = 1; i <= NF; i++) h[$i] = i
@@ -97,11 +95,7 @@ for side in A B; do
         if (!isnum(phi)) next
         if (np && !(key(phi) in want)) next
         if (nsel != "" && $h["n"] + 0 != nsel + 0) next
-        # the nominal rate of the id; the measured one (3 digits) if the id has none
-        nom = ""
-        if (match(id, /_rate[^_]+_/)) nom = substr(id, RSTART + 5, RLENGTH - 6)
-        if (!isnum(nom) || nom + 0 <= 0 || (isnum(rate) && (rate / nom > 2 || rate / nom < 0.5)))
-            nom = isnum(rate) ? sprintf("%.3g", rate) : "nan"
+        nom = nominal_rate(id, rate)
         print side, key(phi), key(nom), phi, nom, $h["n"], rate, $h["sigma"], $h["sigma_err"], \
             $h["p"], $h["p_err"], $h["mu_eff"], $h["mu_eff_err"], id
     }
@@ -110,8 +104,7 @@ done
 [ -s "$work/points" ] || die "no point at phi = $PHIS in either campaign"
 
 # ---- the join: one row per (phi, rate) of both; a (phi, rate) twice in one campaign is an error
-awk -F'\t' -v OFS='\t' -v dirA="$A" -v dirB="$B" '
-function isnum(v) { return v ~ /^[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$/ }
+awk -F'\t' -v OFS='\t' -v dirA="$A" -v dirB="$B" "$CAMPAIGN_AWK"'
 function g(v) { return isnum(v) ? sprintf("%.6g", v) : "nan" }
 function rel(a, b) { return (isnum(a) && isnum(b) && a + 0 != 0) ? sprintf("%.6g", (b - a) / a) : "nan" }
 function z(a, ea, b, eb) {
@@ -159,8 +152,7 @@ NB=$(tail -n +2 "$OUT_TSV" | cut -f 4 | sort -u -n | tr '\n' ' ' | sed 's/ $//; 
 [ "$NA" != "$NB" ] || say "both campaigns are at N = $NA: the differences are not finite-size effects"
 
 # ---- the tables on stdout: one per quantity, columns aligned
-awk -F'\t' -v dirA="$A" -v dirB="$B" -v na="$NA" -v nb="$NB" '
-function isnum(v) { return v ~ /^[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$/ }
+awk -F'\t' -v dirA="$A" -v dirB="$B" -v na="$NA" -v nb="$NB" "$CAMPAIGN_AWK"'
 function f(fmt, v) { return isnum(v) ? sprintf(fmt, v) : "nan" }
 function pad(s, w, right) { while (length(s) < w) s = right ? " " s : s " "; return s }
 NR == 1 { next }

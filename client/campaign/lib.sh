@@ -34,6 +34,24 @@ if [ -f "$CAMPAIGN_LIB_DIR/installed.sh" ]; then
     CAMPAIGN_FIG_DIR=$PWD/figures
 fi
 
+# awk functions the campaign scripts share, prepended to a program: awk "$CAMPAIGN_AWK"'...'
+#   isnum(v)               v is a decimal number as rheod writes them
+#   key(v)                 v as a join key, %.6g (0.80 and 0.8 are one area fraction)
+#   nominal_rate(id, r)    the rate in a point's id (phi0.80_rate1e-3_n1000_seed1), or the
+#                          measured mean rate r to 3 digits where the id has none or the two
+#                          differ by more than a factor 2; "nan" without either
+CAMPAIGN_AWK='
+function isnum(v) { return v ~ /^[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$/ }
+function key(v) { return sprintf("%.6g", v + 0) }
+function nominal_rate(id, rate,    nom) {
+    nom = ""
+    if (match(id, /_rate[^_]+_/)) nom = substr(id, RSTART + 5, RLENGTH - 6)
+    if (!isnum(nom) || nom + 0 <= 0 || (isnum(rate) && (rate / nom > 2 || rate / nom < 0.5)))
+        nom = isnum(rate) ? sprintf("%.3g", rate) : "nan"
+    return nom
+}
+'
+
 say() { printf '%s: %s\n' "${0##*/}" "$*" >&2; }
 die() {
     say "$*"
@@ -69,9 +87,8 @@ find_bins() {
 CAMPAIGN_KEYS="phi rate n seed skip measure observe ckpt series_every stream_every corr_every corr_bins corr_width corr_xmin hist_bins threads series_entries ladder target_err measure_min from"
 
 expand_campaign() {
-    awk -v keys="$CAMPAIGN_KEYS" -v file="$1" '
+    awk -v keys="$CAMPAIGN_KEYS" -v file="$1" "$CAMPAIGN_AWK"'
     function fail(msg) { printf "%s:%d: %s\n", file, NR, msg > "/dev/stderr"; bad = 1; exit 1 }
-    function isnum(v) { return v ~ /^[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$/ }
     function isint(v) { return v ~ /^[0-9]+$/ }
     # words of this line into L (key -> value); dies on a malformed word or a repeated key
     function words(first,    i, e, k) {

@@ -66,9 +66,7 @@ files=()
 for d in "${DIRS[@]}"; do files+=("$d/results.tsv"); done
 
 awk -F'\t' -v OFS='\t' -v vary="$VARY" -v minseeds="$MINSEEDS" \
-    -v gtsv="$OUT/seed-check.tsv.tmp" -v vtsv="$OUT/seed-check-$VARY.tsv.tmp" '
-function isnum(v) { return v ~ /^[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$/ }
-function key(v) { return sprintf("%.6g", v + 0) }
+    -v gtsv="$OUT/seed-check.tsv.tmp" -v vtsv="$OUT/seed-check-$VARY.tsv.tmp" "$CAMPAIGN_AWK"'
 function g(v) { return (v == "nan") ? "nan" : sprintf("%.6g", v) }
 # the params column (words separated by commas, as collect.sh writes it, or blanks) with its
 # words sorted and joined by commas, without KEY=...; the value of KEY in vval
@@ -95,10 +93,7 @@ FNR == 1 {
 {
     id = $h["id"]; phi = $h["phi"]; rate = $h["rate"]
     if (!isnum(phi)) next
-    nom = ""
-    if (match(id, /_rate[^_]+_/)) nom = substr(id, RSTART + 5, RLENGTH - 6)
-    if (!isnum(nom) || nom + 0 <= 0 || (isnum(rate) && (rate / nom > 2 || rate / nom < 0.5)))
-        nom = isnum(rate) ? sprintf("%.3g", rate) : "nan"
+    nom = nominal_rate(id, rate)
     par = norm($h["params"], "")
     gk = key(phi) SUBSEP key(nom) SUBSEP $h["n"] SUBSEP par
     seed = $h["seed"]
