@@ -284,18 +284,6 @@ int rhd_files_status(const rhd_engine *e, proto_out *o)
 
 /* ---- record ---- */
 
-static const char *what_words(unsigned what, char *buf, size_t len)
-{
-    static const char *names[] = {"stress", "energy", "positions", "velocities", "contacts"};
-    buf[0] = '\0';
-    for (int i = 0; i < 5; i++)
-        if (what & (1u << i)) {
-            if (buf[0]) strncat(buf, ",", len - strlen(buf) - 1);
-            strncat(buf, names[i], len - strlen(buf) - 1);
-        }
-    return buf;
-}
-
 static int record_start(rhd_call *c)
 {
     rhd_engine *e = c->e;
@@ -347,8 +335,9 @@ static int record_start(rhd_call *c)
         at += n + 1;
     }
     char words[96];
-    rhd_log("recording to %s every %ld steps (%s)", name, o.every,
-            what_words(o.what ? o.what : RH_REC_STRESS | RH_REC_ENERGY, words, sizeof words));
+    rhd_log(
+        "recording to %s every %ld steps (%s)", name, o.every,
+        rh_h5md_what_names(o.what ? o.what : RH_REC_STRESS | RH_REC_ENERGY, words, sizeof words));
     proto_ok_begin(c->out);
     proto_kv_str(c->out, "file", name);
     proto_kv_long(c->out, "every", o.every);

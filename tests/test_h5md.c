@@ -356,6 +356,19 @@ static void layout(void)
           "unknown what= word refused: %s", why);
     CHECK(rh_h5md_parse_what("stress,", &w, why, sizeof why) == RH_EINVAL,
           "trailing comma refused: %s", why);
+    int roundtrip = 1;
+    for (unsigned bits = 1; bits <= RH_REC_ALL; bits++) {
+        char names[128];
+        unsigned back = 0;
+        if (rh_h5md_parse_what(rh_h5md_what_names(bits, names, sizeof names), &back, why,
+                               sizeof why) != 0 ||
+            back != bits)
+            roundtrip = 0, printf("     %#x -> '%s' -> %#x\n", bits, names, back);
+    }
+    char cut[8];
+    CHECK(roundtrip && strcmp(rh_h5md_what_names(RH_REC_STRESS | RH_REC_CONTACTS, cut, sizeof cut),
+                              "stress,") == 0,
+          "every what= subset names itself and parses back; a short buffer cuts the names");
 
     rh_h5md *r;
     int rc = rh_h5md_open(&r, path, s, &o, why, sizeof why);

@@ -280,14 +280,27 @@ void rh_h5md_opts_default(rh_h5md_opts *o)
     o->author = NULL;
 }
 
+/* The words of what= (the wire's and the file's "recorded"), one per RH_REC_* bit, then "all". */
+static const struct {
+    const char *name;
+    unsigned bit;
+} words[] = {{"stress", RH_REC_STRESS},       {"energy", RH_REC_ENERGY},
+             {"positions", RH_REC_POSITIONS}, {"velocities", RH_REC_VELOCITIES},
+             {"contacts", RH_REC_CONTACTS},   {"all", RH_REC_ALL}};
+
+const char *rh_h5md_what_names(unsigned what, char *buf, size_t len)
+{
+    buf[0] = '\0';
+    for (size_t i = 0; i < sizeof words / sizeof *words; i++)
+        if (words[i].bit != RH_REC_ALL && (what & words[i].bit)) {
+            if (buf[0]) strncat(buf, ",", len - strlen(buf) - 1);
+            strncat(buf, words[i].name, len - strlen(buf) - 1);
+        }
+    return buf;
+}
+
 int rh_h5md_parse_what(const char *list, unsigned *what, char *why, size_t whylen)
 {
-    static const struct {
-        const char *name;
-        unsigned bit;
-    } words[] = {{"stress", RH_REC_STRESS},       {"energy", RH_REC_ENERGY},
-                 {"positions", RH_REC_POSITIONS}, {"velocities", RH_REC_VELOCITIES},
-                 {"contacts", RH_REC_CONTACTS},   {"all", RH_REC_ALL}};
     unsigned bits = 0;
     const char *p = list;
     if (!p || !*p) {
@@ -524,18 +537,6 @@ static const char *author_name(const char *given, char *buf, size_t len)
     return "unknown";
 }
 
-static const char *what_names(unsigned what, char *buf, size_t len)
-{
-    static const char *names[] = {"stress", "energy", "positions", "velocities", "contacts"};
-    buf[0] = '\0';
-    for (int i = 0; i < 5; i++)
-        if (what & (1u << i)) {
-            if (buf[0]) strncat(buf, ",", len - strlen(buf) - 1);
-            strncat(buf, names[i], len - strlen(buf) - 1);
-        }
-    return buf;
-}
-
 /* Everything up to the first sample.  Returns 0 or sets r->rc. */
 static int build(rh_h5md *r, const rh_sim *s, const rh_h5md_opts *o, unsigned what)
 {
@@ -637,7 +638,7 @@ static int build(rh_h5md *r, const rh_sim *s, const rh_h5md_opts *o, unsigned wh
     long every = r->every;
     TRY((g = mk_group(f, "rheod")) >= 0, "rheod");
     TRY(rh_h5__attr_str(g, "software_version", RHEOD_VERSION) == 0, "rheod");
-    TRY(rh_h5__attr_str(g, "recorded", what_names(what, wbuf, sizeof wbuf)) == 0, "rheod");
+    TRY(rh_h5__attr_str(g, "recorded", rh_h5md_what_names(what, wbuf, sizeof wbuf)) == 0, "rheod");
     TRY(attr_num(g, "every", H5T_STD_I64LE, H5T_NATIVE_LONG, 0, &every) == 0, "rheod");
     TRY(rh_h5__attr_str(g, "particle_order",
                         "per-particle data is indexed by the particle's tag (its identity)") == 0,

@@ -57,6 +57,9 @@ void rh_h5md_opts_default(rh_h5md_opts *o);
 /* Parses "stress,energy,positions,velocities,contacts" (any subset, comma separated, or
  * "all") into RH_REC_* bits.  RH_EINVAL with a message for an unknown word. */
 int rh_h5md_parse_what(const char *list, unsigned *what, char *why, size_t whylen);
+/* The other way: the words of the bits set in what, comma separated, in buf (len bytes;
+ * cut at len - 1), which it returns ("" for none). */
+const char *rh_h5md_what_names(unsigned what, char *buf, size_t len);
 
 /* Creates the recording at path for the (prepared) sample s: the whole H5MD tree, the
  * parameters (all of rh_params_table), the particles' radii and masses by tag.  Returns 0,
