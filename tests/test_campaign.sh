@@ -176,6 +176,26 @@ check "ladder: only the last rung of each sample keeps its final state" \
 check "ladder: each result records the commit and the window" \
     bash -c "grep -q '^# made by rheod .* (commit [0-9a-f]*.*), scripts of commit ' '$L2/result.txt' && grep -q '^# window strain=.* from=phi0.79_rate2e-2' '$L2/result.txt'"
 
+# --only: a selected rung runs with the rungs above it and nothing else; the rest later
+# from where it stopped, with the numbers of the ladder run whole
+runner "$tmp/ladder.txt" --engine local --out "$tmp/ladonly" --only 'rate1e-2'
+O=$tmp/ladonly/points
+check "--only: the selected rung and the rung above it, 2 points in 1 job (exit $st: not all done)" \
+    bash -c "[ $st = 1 ] && grep -q '4 points, 0 done, 2 to run in 1 job(s)' '$tmp/log' &&
+        [ -f '$O/phi0.79_rate2e-2_n100_seed1/done' ] && [ -f '$O/phi0.79_rate1e-2_n100_seed1/done' ] &&
+        [ ! -f '$O/phi0.79_rate5e-3_n100_seed1/done' ] && [ ! -f '$O/phi0.80_rate2e-2_n100_seed1/done' ]"
+runner "$tmp/ladder.txt" --engine local --out "$tmp/ladonly"
+check "--only: the rest follows (exit $st), the ladder from its second rung's final state" \
+    bash -c "[ $st = 0 ] && grep -q '4 points, 2 done, 2 to run in 2 job(s)' '$tmp/log' &&
+        grep -q 'continued from phi0.79_rate1e-2_n100_seed1' '$O/phi0.79_rate5e-3_n100_seed1/job.log'"
+check "--only: every rung's sigma, p and histogram as the ladder run whole, bit for bit" \
+    test "$(for c in sigma sigma_err p samples bc; do col "$tmp/ladonly/results.tsv" $c; done)" = \
+    "$(for c in sigma sigma_err p samples bc; do col "$tmp/lad/results.tsv" $c; done)"
+runner "$tmp/ladder.txt" --engine local --out "$tmp/ladonly" --only 'rate9e-9'
+check "--only that matches no point is refused" bash -c "[ $st != 0 ] && grep -q 'no point of ladder matches' '$tmp/log'"
+runner "$tmp/ladder.txt" --dry-run --only '(rate'
+check "--only that is not a regular expression is refused" bash -c "[ $st != 0 ] && grep -q 'not an extended regular expression' '$tmp/log'"
+
 # an interrupted ladder goes on from the rung it was in, from that rung's checkpoint, and
 # ends with the numbers of the uninterrupted one
 timeout 120 "$CAMP/run-campaign.sh" --bin "$BIN" "$tmp/ladder.txt" --engine local --out "$tmp/ladcut" \

@@ -3,6 +3,7 @@
 #
 # usage: run-campaign.sh CAMPAIGN [--jobs J] [--out DIR] [--engine parallel|local|slurm]
 #                        [--sbatch-args "OPTIONS"] [--detach] [--bin BUILD/bin] [--dry-run]
+#                        [--only REGEX]
 #
 # CAMPAIGN is a campaign file (campaigns/*.txt; the format is in docs/reproduction.md).
 # Its points are expanded (rates=a,b,c and phis=a,b,c give one point per value), their
@@ -18,6 +19,11 @@
 #                       (or $RHEOD_SBATCH_ARGS) passes site options to sbatch; it waits for
 #                       the array unless --detach, which prints the array id and returns
 #                       (engine-slurm.sh --help, docs/reproduction.md "Running on a cluster")
+# --only REGEX runs just the points whose ID (DIR/points/ID) matches the extended regular
+# expression, and the rungs above them on their ladders that are not done yet (a rung starts
+# from the state of the one above it): the cheap part of a long campaign first, or one
+# ladder (--dry-run then lists the matching points and their cost alone).  A regex that selects no point is an error; the campaign's other points stay as
+# they are, and the exit status and the "not done" count are those of the whole campaign.
 # Each job starts its own rheod (on a socket of its own, data directory DIR/points/ID)
 # and checkpoints as it goes (run-point.sh --help).  Running the same command again skips
 # the finished points and continues the interrupted ones from their last checkpoint.
@@ -44,18 +50,20 @@ ENGINE=parallel
 BIN=
 DRY=0
 DETACH=0
+ONLY=
 while [ $# -gt 0 ]; do
     case $1 in
     -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     --dry-run) DRY=1; shift; continue ;;
     --detach) DETACH=1; shift; continue ;;
-    --jobs | --out | --engine | --bin | --sbatch-args)
+    --jobs | --out | --engine | --bin | --sbatch-args | --only)
         [ $# -ge 2 ] || die "$1 needs a value"
         case $1 in
         --jobs) JOBS=$2 ;;
         --out) OUT=$2 ;;
         --engine) ENGINE=$2 ;;
         --bin) BIN=$2 ;;
+        --only) ONLY=$2 ;;
         --sbatch-args) export RHEOD_SBATCH_ARGS=$2 ;;
         esac
         shift 2
@@ -73,6 +81,12 @@ done
 case $ENGINE in parallel | local | slurm) ;; *) die "--engine: parallel, local or slurm, not $ENGINE" ;; esac
 [ $DETACH = 0 ] || [ "$ENGINE" = slurm ] || die "--detach: only with --engine slurm"
 [ $DETACH = 0 ] || export RHEOD_SLURM_DETACH=1
+if [ -n "$ONLY" ]; then
+    # bash's =~ says 2 for a regex it cannot compile
+    st=0
+    [[ x =~ $ONLY ]] || st=$?
+    [ "$st" != 2 ] || die "--only: not an extended regular expression: $ONLY"
+fi
 [ -z "$JOBS" ] || [[ $JOBS =~ ^[1-9][0-9]*$ ]] || die "--jobs: a positive number, not $JOBS"
 NAME=$(basename "$CAMPAIGN" .txt)
 OUT=${OUT:-$CAMPAIGN_OUT_DIR/campaign-$NAME}
@@ -100,6 +114,7 @@ M=$(wc -l < "$POINTS_TMP")
 # ---- the cost, and the dry run
 total=0
 while IFS=$'\t' read -r id spec; do
+    [ -z "$ONLY" ] || [[ $id =~ $ONLY ]] || continue
     c=$(point_cost "$spec")
     total=$(awk -v a="$total" -v b="$c" 'BEGIN { printf "%.6g", a + b }')
 done < "$POINTS_TMP"
@@ -107,8 +122,14 @@ done < "$POINTS_TMP"
 # finite-size campaigns measured at N = 1000 and 4900 (4.3-5.2e7; about 3e7 on the short
 # points at 1e-2, where the preparation weighs), docs/reproduction.md.
 if [ $DRY = 1 ]; then
-    awk -F'\t' '{ print $1 "\t" $2 }' "$POINTS_TMP"
-    awk -v t="$total" -v m="$M" 'BEGIN { printf "%d points, %.3g particle-steps: %.2g core-hours at 4.5e7 particle-steps/s\n", m, t, t / 4.5e7 / 3600 }'
+    m=0
+    while IFS=$'\t' read -r id spec; do
+        [ -z "$ONLY" ] || [[ $id =~ $ONLY ]] || continue
+        printf '%s\t%s\n' "$id" "$spec"
+        m=$((m + 1))
+    done < "$POINTS_TMP"
+    [ "$m" -gt 0 ] || die "--only $ONLY: no point of $NAME matches"
+    awk -v t="$total" -v m="$m" 'BEGIN { printf "%d points, %.3g particle-steps: %.2g core-hours at 4.5e7 particle-steps/s\n", m, t, t / 4.5e7 / 3600 }'
     exit 0
 fi
 
@@ -165,13 +186,16 @@ if [ ${#changed[@]} -gt 0 ]; then
 fi
 
 # ---- the jobs: the points not done, most expensive first; the rungs of a ladder (points
-# with from=) are one job from its first rung not done to its end, run-chain.sh
+# with from=) are one job from its first rung not done to its end (with --only: to its
+# last selected rung), run-chain.sh
 JOBFILE=$OUT/jobs.txt
 : > "$JOBFILE"
 rm -f "$JOBFILE.tmp"
 left=0
 ndone=0
-declare -A head cost rungs
+nsel=0
+torun=0
+declare -A head cost rungs pcost sel
 heads=()
 while IFS=$'\t' read -r id spec; do
     from=$(spec_get from "$spec")
@@ -182,22 +206,31 @@ while IFS=$'\t' read -r id spec; do
         h=$id
         heads+=("$id")
         rungs[$h]=$id
-        cost[$h]=0
     fi
     head[$id]=$h
+    if [ -z "$ONLY" ] || [[ $id =~ $ONLY ]]; then
+        sel[$id]=1
+        nsel=$((nsel + 1))
+    fi
     [ ! -f "$OUT/points/$id/done" ] || { ndone=$((ndone + 1)); continue; }
-    c=$(point_cost "$spec")
-    cost[$h]=$(awk -v a="${cost[$h]}" -v b="$c" 'BEGIN { printf "%.6g", a + b }')
-    left=$(awk -v a="$left" -v b="$c" 'BEGIN { printf "%.6g", a + b }')
+    pcost[$id]=$(point_cost "$spec")
 done < "$POINTS_TMP"
+[ "$nsel" -gt 0 ] || die "--only $ONLY: no point of $NAME matches (the IDs are in $OUT/points.tsv)"
 for h in "${heads[@]}"; do
+    # the chain starts at its first rung not done and ends at its last selected rung
     dirs=()
+    n=0
+    c=0
     for id in ${rungs[$h]}; do
-        # the chain starts at its first rung not done
         [ ${#dirs[@]} -gt 0 ] || [ ! -f "$OUT/points/$id/done" ] || continue
         dirs+=("$OUT/points/$id")
+        c=$(awk -v a="$c" -v b="${pcost[$id]}" 'BEGIN { printf "%.6g", a + b }')
+        [ -z "${sel[$id]:-}" ] || { n=${#dirs[@]}; cost[$h]=$c; }
     done
-    [ ${#dirs[@]} -gt 0 ] || continue
+    [ "$n" -gt 0 ] || continue
+    dirs=("${dirs[@]:0:n}")
+    torun=$((torun + n))
+    left=$(awk -v a="$left" -v b="${cost[$h]}" 'BEGIN { printf "%.6g", a + b }')
     if [ "${rungs[$h]}" = "$h" ]; then
         job=$(printf '%q ' bash "$HERE/run-point.sh" --rheod "$RHEOD" --rheoctl "$RHEOCTL" --total "$M" "${dirs[@]}")
     else
@@ -210,7 +243,6 @@ if [ -f "$JOBFILE.tmp" ]; then
     rm -f "$JOBFILE.tmp"
 fi
 njobs=$(grep -c . "$JOBFILE" || true)
-torun=$((M - ndone))
 say "$NAME: $M points, $ndone done, $torun to run in $njobs job(s) ($(awk -v t="$left" -v j="${JOBS:-$(nproc)}" -v e="$ENGINE" -v g="$JOBS" \
     'BEGIN { if (e == "local") j = 1; if (e == "slurm" && g == "") j = "as many as Slurm schedules"; printf "%.3g particle-steps, about %.2g core-hours at 4.5e7/s, %s at a time", t, t / 4.5e7 / 3600, j }')) -> $OUT"
 
