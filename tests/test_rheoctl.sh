@@ -250,6 +250,39 @@ is "coexistence: get-hist's verdict in scan.tsv (bimodal 0 or 1, dip_sig a numbe
     END { exit !ok }' "$tmp/co/scan.tsv"
 
 # --phis: a hunt at each area fraction, each on a new sample, and the best (phi, rate) of all
+# fixed thresholds: the detector armed over each window itself, no second window (windows
+# past the start-up transient, which a fresh sample at 1e-2 needs ~0.3 strain for)
+RHEOCTL=$R timeout 60 bash "$SRC/client/protocols/coexistence-hunt.sh" --socket "$S" \
+    --n 200 --phi 0.8 --rates "1e-2 3e-3" --skip-strain 0.5 --window-strain 1 \
+    --refine 0 --switch-thresholds 10,20 --out "$tmp/cot" > "$tmp/out" 2> "$tmp/err"
+report $? "coexistence-hunt.sh --switch-thresholds 10,20 (above every stress)"
+is "coexistence --switch-thresholds: a row per rate, those thresholds, no switch, fluid all along" awk -F'\t' '
+    NR > 1 { n++; if (!($2 == 10 && $3 == 20 && $4 == 0 && $NF > 0.999)) bad = 1 }
+    END { exit (bad || n != 2) }' "$tmp/cot/switches.tsv"
+is "coexistence --switch-thresholds: the sample sheared skip + window per rate, nothing more (strain 3)" \
+    bash -c "'$R' status --get strain | awk '{ exit !(\$1 > 2.9999 && \$1 < 3.0001) }'"
+mid=$(awk -F'\t' 'NR > 1 { s += $5; n++ } END { printf "%.6g,%.6g", 0.99 * s / n, 1.01 * s / n }' "$tmp/cot/series-1e-2.tsv")
+RHEOCTL=$R timeout 60 bash "$SRC/client/protocols/coexistence-hunt.sh" --socket "$S" \
+    --n 200 --phi 0.8 --rates "1e-2 3e-3" --skip-strain 0.5 --window-strain 1 \
+    --refine 0 --switch-thresholds "$mid" --out "$tmp/cot2" > "$tmp/out" 2> "$tmp/err"
+report $? "coexistence-hunt.sh --switch-thresholds $mid (0.99 and 1.01 times the mean stress at 1e-2)"
+is "coexistence --switch-thresholds around the mean: switches at 1e-2, both states held part of the time" awk -F'\t' '
+    NR > 1 && $1 == "1e-2" { n++; fs = $12; ff = $NF; if (!($4 > 0 && fs > 0 && ff > 0 && fs + ff <= 1 + 1e-9)) bad = 1 }
+    END { exit (bad || n != 1) }' "$tmp/cot2/switches.tsv"
+is "coexistence --switch-thresholds: scan.tsv's balance is min(frac_solid, frac_fluid) (nan below 2 switches)" awk -F'\t' '
+    NR == FNR { if (FNR > 1) { m = ($12 < $NF ? $12 : $NF); want[$1] = ($4 >= 2 ? sprintf("%.4g", m) : "nan") }; next }
+    FNR == 1 { if ($12 != "balance") bad = 1; next }
+    { n++; if ($12 != want[$1]) bad = 1 }
+    END { exit (bad || n != 2) }' "$tmp/cot2/switches.tsv" "$tmp/cot2/scan.tsv"
+is "coexistence --switch-thresholds: best.txt is the rate of the largest balance" awk -F'\t' '
+    NR == FNR { if (FNR > 1 && $12 != "nan" && (k == "" || $12 > b)) { b = $12; k = $1 }; next }
+    { got = $0 }
+    END { exit !(k != "" && index(got, "gdot=" k " ") == 1) }' "$tmp/cot2/scan.tsv" "$tmp/cot2/best.txt"
+RHEOCTL=$R timeout 20 bash "$SRC/client/protocols/coexistence-hunt.sh" --socket "$S" \
+    --switch-thresholds 2e-4,1e-4 --out "$tmp/cot3" > "$tmp/out" 2> "$tmp/err"
+st=$?
+is "coexistence --switch-thresholds with LOW >= HIGH: refused (exit $st)" bash -c "[ $st != 0 ] && grep -q 'LOW < HIGH' '$tmp/err'"
+
 RHEOCTL=$R timeout 60 bash "$SRC/client/protocols/coexistence-hunt.sh" --socket "$S" \
     --n 200 --phis 0.78,0.8 --rates "1e-2 3e-3" --skip-strain 0.05 --window-strain 0.2 \
     --refine 0 --out "$tmp/coh" > "$tmp/out" 2> "$tmp/err"

@@ -6,7 +6,8 @@
 #                            [--rates "1e-3 3e-4 1e-4 3e-5"] [--skip-strain 1]
 #                            [--window-strain 5] [--dstrain X] [--bins 40] [--lin]
 #                            [--refine 4] [--rounds 1] [--hist auto|daemon|awk]
-#                            [--switch-strain S] [--no-switches]
+#                            [--switch-strain S] [--switch-thresholds LOW,HIGH]
+#                            [--no-switches]
 #                            [--param KEY=VALUE]... [--no-prepare] [--out DIR]
 #                            [--phis "0.7935 0.795"]
 #
@@ -30,11 +31,19 @@
 #   run strain=S; get-switches      a second window (--switch-strain, default the window's)
 #                                   with the detector armed: switches per unit strain and
 #                                   time, the mean dwell strain and time of each state
-# A rate whose window is not bimodal gets nan there.
+# A rate whose window is not bimodal gets nan there.  --switch-thresholds LOW,HIGH (in sxy)
+# arms the detector with those thresholds for the window itself instead, after its
+# reset-stats (no second window, a row at every rate): where the stress switches between
+# states decades apart (a jammed 5e-4 and a flowing 1e-5) a window is rarely called bimodal
+# from a few tens of independent samples, while fixed thresholds between the states count
+# its switches (client/campaign/switching.sh counts campaigns' series the same way).
 #
 # The most bimodal rate: of the windows get-hist calls bimodal (two maxima of its fitted
 # mixture and a dip between them that is significant in independent samples) the one with
-# the largest BC, else the largest BC.  With --phis (a list, blanks or commas) the hunt runs
+# the largest BC, else the largest BC.  With --switch-thresholds the windows with two
+# switches or more come first, ranked by the balance of the two states (the smaller of the
+# solid and fluid shares: 0.5 when the sample spends half its time in each): the window
+# where the two states coexist longest, what the thresholds define.  With --phis (a list, blanks or commas) the hunt runs
 # at each area fraction in turn, each on a new sample, into DIR/phiPHI/ (the files below),
 # and ranks every (phi, rate) of them the same way: the coexistence window in phi and rate.
 #
@@ -45,8 +54,10 @@
 #
 # Output in DIR (default coexistence-phiPHI):
 #   scan.tsv              gdot n dropped mean sd skew kurt bc bc_daemon bimodal dip_sig
-#                         (mean, sd of ln sigma unless --lin; bc_daemon, get-hist's
-#                         verdict bimodal and its dip_sig: nan without get-hist)
+#                         balance (mean, sd of ln sigma unless --lin; bc_daemon, get-hist's
+#                         verdict bimodal and its dip_sig: nan without get-hist; balance:
+#                         min(frac_solid, frac_fluid) with --switch-thresholds and two
+#                         switches or more, else nan)
 #   series-GDOT.tsv       the stress stream of each rate's window (step time strain gdot
 #                         sxy p n1)
 #   hist-GDOT.tsv         sigma lo hi count density density_ln err: density per unit
@@ -80,6 +91,7 @@ ROUNDS=1
 HIST=auto
 SWITCHES=1
 SWITCH_STRAIN=
+SWITCH_TH=
 PREPARE=1
 PHIS=
 PARAMS=()
@@ -99,6 +111,7 @@ OPTIONS=(
     "--rounds        ROUNDS"
     "--hist          HIST"
     "--switch-strain SWITCH_STRAIN"
+    "--switch-thresholds SWITCH_TH"
     "--param         PARAMS+"
     "--out           OUT"
     "--no-prepare    PREPARE=0"
@@ -114,6 +127,13 @@ if [ -n "$PHIS" ]; then
     OUT=${OUT:-coexistence-hunt}
 else
     OUT=${OUT:-coexistence-phi$PHI}
+fi
+SW_LOW=
+SW_HIGH=
+if [ -n "$SWITCH_TH" ]; then
+    IFS=, read -r SW_LOW SW_HIGH <<< "$SWITCH_TH"
+    { is_number "$SW_LOW" && is_number "$SW_HIGH" && awk -v a="$SW_LOW" -v b="$SW_HIGH" 'BEGIN { exit !(a < b) }'; } ||
+        die "--switch-thresholds: LOW,HIGH with LOW < HIGH (3e-5,1e-4), not '$SWITCH_TH'"
 fi
 DSTRAIN=${DSTRAIN:-$(awk -v w="$WINDOW" 'BEGIN { printf "%.6g", w / 2000 }')}
 SWITCH_STRAIN=${SWITCH_STRAIN:-$WINDOW}
@@ -224,18 +244,24 @@ daemon_hist() {
 
 SWITCH_KEYS="low high switches rate_strain rate_time n_solid dwell_strain_solid dwell_strain_solid_err dwell_time_solid dwell_time_solid_err frac_solid n_fluid dwell_strain_fluid dwell_strain_fluid_err dwell_time_fluid dwell_time_fluid_err frac_fluid"
 
-# switching GDOT: thresholds from the window just measured, a second window with the
-# detector armed, a row of switches.tsv (nan when the window is not bimodal).
+# switching GDOT: with --switch-thresholds the window's own statistics (the detector was
+# armed before it), else thresholds from the window just measured and a second window with
+# the detector armed; a row of switches.tsv (nan when the window is not bimodal).
 switching() {
     local g=$1 reply row
-    if reply=$(ctl_try set-switch auto on=sxy 2> /dev/null); then
-        run_wait strain="$SWITCH_STRAIN"
+    if [ -n "$SW_LOW" ] || reply=$(ctl_try set-switch auto on=sxy 2> /dev/null); then
+        [ -n "$SW_LOW" ] || run_wait strain="$SWITCH_STRAIN"
         reply=$(ctl get-switches)
         row=$(printf '%s\n' "$reply" | awk -v keys="$SWITCH_KEYS" -v g="$g" -v OFS='\t' '{
             for (i = 2; i <= NF; i++) { e = index($i, "="); if (e > 1) v[substr($i, 1, e - 1)] = substr($i, e + 1) }
             n = split(keys, k, " "); line = g
             for (i = 1; i <= n; i++) line = line OFS ((k[i] in v) ? v[k[i]] : "nan")
             print line }')
+        # the balance of the two states, with fixed thresholds and two switches or more
+        [ -z "$SW_LOW" ] || BALANCE=$(printf '%s\n' "$reply" | awk '{
+            for (i = 2; i <= NF; i++) { e = index($i, "="); if (e > 1) v[substr($i, 1, e - 1)] = substr($i, e + 1) }
+            s = v["frac_solid"] + 0; f = v["frac_fluid"] + 0
+            if (v["switches"] + 0 >= 2) printf "%.4g\n", s < f ? s : f; else print "nan" }')
         say "gdot=$g: $(kv switches "$reply") switches ($(kv rate_strain "$reply") per strain);" \
             "dwell strain solid $(kv dwell_strain_solid "$reply") +- $(kv dwell_strain_solid_err "$reply")," \
             "fluid $(kv dwell_strain_fluid "$reply") +- $(kv dwell_strain_fluid_err "$reply")"
@@ -252,6 +278,7 @@ measure() {
     ctl set-rate "$g" > /dev/null
     run_wait strain="$SKIP"
     ctl reset-stats > /dev/null
+    [ "$SWITCHES" = 0 ] || [ -z "$SW_LOW" ] || ctl set-switch low="$SW_LOW" high="$SW_HIGH" on=sxy > /dev/null
     "$RHEOCTL" "${CONN[@]}" follow stress dstrain="$DSTRAIN" --then "run strain=$WINDOW" \
         --until-event finished,stopped,unstable > "$series" 2> "$OUT/events.log" ||
         die "gdot=$g: recording failed: $(tail -n 3 "$OUT/events.log")"
@@ -260,13 +287,14 @@ measure() {
     stats=$(awk -v mode="$MODE" -v bins="$BINS" -v hist="$OUT/hist-$g.tsv" "$ANALYSE" \
         "$series" "$series")
     [ "$HIST" != daemon ] || read -r bcd bim dip <<< "$(daemon_hist "$g")"
-    printf '%s\n' "$g $stats bc_daemon=$bcd bimodal=$bim dip_sig=$dip" | awk -v OFS='\t' '{
+    say "gdot=$g: $stats$([ "$bcd" = nan ] || echo " bc_daemon=$bcd bimodal=$bim dip_sig=$dip")"
+    BALANCE=nan
+    [ "$SWITCHES" = 0 ] || switching "$g"
+    printf '%s\n' "$g $stats bc_daemon=$bcd bimodal=$bim dip_sig=$dip balance=$BALANCE" | awk -v OFS='\t' '{
         for (i = 2; i <= NF; i++) { e = index($i, "="); v[substr($i, 1, e - 1)] = substr($i, e + 1) }
         print $1, v["n"], v["dropped"], v["mean"], v["sd"], v["skew"], v["kurt"], v["bc"], v["bc_daemon"], \
-            v["bimodal"], v["dip_sig"]
+            v["bimodal"], v["dip_sig"], v["balance"]
     }' >> "$OUT/scan.tsv"
-    say "gdot=$g: $stats$([ "$bcd" = nan ] || echo " bc_daemon=$bcd bimodal=$bim dip_sig=$dip")"
-    [ "$SWITCHES" = 0 ] || switching "$g"
 }
 
 # The most bimodal rate and its neighbours in the scan: "best lower upper" (lower/upper "-"
@@ -279,6 +307,7 @@ best_rate() {
         {
             g[NR] = $1; b[NR] = (use == "daemon" && isnum($9)) ? $9 : $8
             ok[NR] = isnum(b[NR]); if (ok[NR]) s[NR] = b[NR] + ($10 == "1" ? 10 : 0)
+            if (isnum($12)) { ok[NR] = 1; s[NR] = 100 + $12 }
         }
         END {
             k = 0
@@ -295,7 +324,7 @@ hunt_one() {
     mkdir -p "$OUT"
     setup_sample
     say "phi=$PHI n=$N: window $WINDOW strain, a record every $DSTRAIN, $BINS $MODE bins ($HIST)"
-    printf 'gdot\tn\tdropped\tmean\tsd\tskew\tkurt\tbc\tbc_daemon\tbimodal\tdip_sig\n' > "$OUT/scan.tsv"
+    printf 'gdot\tn\tdropped\tmean\tsd\tskew\tkurt\tbc\tbc_daemon\tbimodal\tdip_sig\tbalance\n' > "$OUT/scan.tsv"
     [ "$SWITCHES" = 0 ] || printf 'gdot\t%s\n' "$(words "$SWITCH_KEYS" | paste -s -)" > "$OUT/switches.tsv"
     for g in $(rates_down "$RATES"); do measure "$g"; done
     for ((round = 1; round <= ROUNDS && REFINE > 0; round++)); do
@@ -381,8 +410,9 @@ awk -F'\t' -v use="$HIST" '
     NR == 1 { for (i = 1; i <= NF; i++) h[i] = $i; next }
     {
         b = (use == "daemon" && isnum($10)) ? $10 : $9
-        if (!isnum(b)) next
-        sc = b + ($11 == "1" ? 10 : 0)
+        if (isnum($13)) sc = 100 + $13
+        else if (isnum(b)) sc = b + ($11 == "1" ? 10 : 0)
+        else next
         if (!found || sc > best) { best = sc; line = $0; found = 1 }
     }
     END {
