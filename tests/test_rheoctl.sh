@@ -250,6 +250,15 @@ is "coexistence: get-hist's verdict in scan.tsv (bimodal 0 or 1, dip_sig a numbe
     END { exit !ok }' "$tmp/co/scan.tsv"
 
 # --phis: a hunt at each area fraction, each on a new sample, and the best (phi, rate) of all
+# a window longer than the daemon's series (262144 entries): 3 strain at 1e-3, dt 0.01 is
+# 300000 steps, binned as 150000 means of 2 steps, the whole window (not its newest 262144)
+RHEOCTL=$R timeout 60 bash "$SRC/client/protocols/coexistence-hunt.sh" --socket "$S" \
+    --n 200 --phi 0.8 --rates "1e-3" --skip-strain 0.01 --window-strain 3 --param dt=0.01 \
+    --refine 0 --no-switches --out "$tmp/colong" > "$tmp/out" 2> "$tmp/err"
+report $? "coexistence-hunt.sh: one window of 300000 steps"
+is "coexistence: the histogram holds the whole window (150000 means of 2 steps)" awk -F'\t' '
+    NR > 1 { n += $4 } END { exit !(n >= 149990 && n <= 150010) }' "$tmp/colong/hist-1e-3.tsv"
+
 # fixed thresholds: the detector armed over each window itself, no second window (windows
 # past the start-up transient, which a fresh sample at 1e-2 needs ~0.3 strain for)
 RHEOCTL=$R timeout 60 bash "$SRC/client/protocols/coexistence-hunt.sh" --socket "$S" \

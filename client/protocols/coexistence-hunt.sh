@@ -48,7 +48,8 @@
 # and ranks every (phi, rate) of them the same way: the coexistence window in phi and rate.
 #
 # --hist daemon takes the histogram and BC from rheod's get-hist (its samples: every step
-# of the window), --hist awk computes both here from the streamed series (one record per
+# of the window, or the means of K steps, K the smallest that lets the daemon's series hold
+# the whole window: set-series every=K before each window), --hist awk computes both here from the streamed series (one record per
 # dstrain), auto (the default) uses get-hist when rheod has it. Both BCs are in scan.tsv
 # whenever both exist.
 #
@@ -278,6 +279,16 @@ measure() {
     ctl set-rate "$g" > /dev/null
     run_wait strain="$SKIP"
     ctl reset-stats > /dev/null
+    # get-hist bins the daemon's series, which keeps its newest CAPACITY entries: each entry
+    # the mean of as many steps as the whole window needs to fit (a window of 4.6e6 steps at
+    # 1.7e-6 would otherwise leave the histogram its last 6%)
+    if [ "$HIST" = daemon ]; then
+        local cap every
+        cap=$(ctl set-series every=1 --get capacity)
+        every=$(awk -v w="$WINDOW" -v g="$g" -v dt="$(ctl get-param --get dt)" -v c="$cap" 'BEGIN {
+            k = w / (g * dt) / c; k = (k == int(k)) ? k : int(k) + 1; print (k < 1 ? 1 : k) }')
+        ctl set-series every="$every" > /dev/null
+    fi
     [ "$SWITCHES" = 0 ] || [ -z "$SW_LOW" ] || ctl set-switch low="$SW_LOW" high="$SW_HIGH" on=sxy > /dev/null
     "$RHEOCTL" "${CONN[@]}" follow stress dstrain="$DSTRAIN" --then "run strain=$WINDOW" \
         --until-event finished,stopped,unstable > "$series" 2> "$OUT/events.log" ||
