@@ -316,6 +316,22 @@ timeout 60 "$CAMP/compare.sh" "$tmp/local" "$tmp/same" --n 100 --figdir "$tmp/fi
 st=$?
 check "compare.sh --n 100 of a campaign with itself: both points, sigma_rel = 0" bash -c "$(declare -f rel_ok)
     [ $st = 0 ] && grep -q '^2 points at the same phi and rate' '$tmp/log' && rel_ok '$tmp/same/compare-same.tsv' sigma_rel 0 2"
+# two parts of one campaign: both sizes in one results.tsv, told apart by their ids
+mkdir -p "$tmp/both"
+{ cat "$R"; tail -n +2 "$tmp/big/results.tsv"; } > "$tmp/both/results.tsv"
+timeout 60 "$CAMP/compare.sh" "$tmp/both" "$tmp/both" --figdir "$tmp/figs" --name both > "$tmp/log" 2>&1
+st=$?
+check "compare.sh: a campaign with two points per phi and rate is refused without --only-a/-b (exit $st)" \
+    bash -c "[ $st != 0 ] && grep -q 'has two points at phi' '$tmp/log'"
+timeout 60 "$CAMP/compare.sh" "$tmp/both" "$tmp/both" --only-a '_n100_' --only-b '_n400_' --figdir "$tmp/figs" --name both > "$tmp/log" 2>&1
+st=$?
+check "compare.sh --only-a _n100_ --only-b _n400_: the two parts matched, sigma_rel = $FACTOR - 1, N_B = 400" bash -c "$(declare -f rel_ok)
+    [ $st = 0 ] && grep -q '^2 points at the same phi and rate' '$tmp/log' &&
+    rel_ok '$tmp/both/compare-both.tsv' sigma_rel $(awk -v f=$FACTOR 'BEGIN { print f - 1 }') 2 && rel_ok '$tmp/both/compare-both.tsv' N_B 400 2"
+timeout 60 "$CAMP/compare.sh" "$tmp/both" "$tmp/both" --only-a '(' --only-b '_n400_' > "$tmp/log" 2>&1
+st=$?
+check "compare.sh --only-a that is not a regular expression is refused" \
+    bash -c "[ $st != 0 ] && grep -q 'not an extended regular expression' '$tmp/log'"
 mkdir -p "$tmp/uncollected"
 timeout 60 "$CAMP/compare.sh" "$tmp/local" "$tmp/uncollected" > "$tmp/log" 2>&1
 st=$?

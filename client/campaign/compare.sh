@@ -1,16 +1,20 @@
 #!/usr/bin/env bash
-# compare.sh: a finite-size comparison of two campaigns that differ in N: sigma, p and
-# mu_eff = sigma/p point by point, and the flow curves of both in one figure (gnuplot).
+# compare.sh: a comparison of two campaigns that differ in N (or in dt, or in the model:
+# two parts of one campaign with --only-a/--only-b): sigma, p and mu_eff = sigma/p point by
+# point, and the flow curves of both in one figure (gnuplot).
 #
 # usage: compare.sh DIR_A DIR_B [--figdir FIGDIR] [--name NAME] [--phis PHI,PHI,...]
-#                   [--n N]
+#                   [--n N] [--only-a REGEX] [--only-b REGEX]
 #
 # Reads DIR_A/results.tsv and DIR_B/results.tsv (collect.sh DIR writes them) and joins
 # their points on (phi, rate): phi by value (0.80 = 0.8), the rate by the point's nominal
 # rate, the one in its id (phi0.80_rate1e-3_n1000_seed1; the rate column is the measured
 # mean rate), only at the area fractions of --phis when it is given.  Each campaign must
 # have one point per (phi, rate) there (one N, one seed; --n N keeps only the points with
-# n = N in both, for campaigns that hold several sizes, or that differ in dt instead).  For each matched point it gives
+# n = N in both, for campaigns that hold several sizes, or that differ in dt instead;
+# --only-a and --only-b keep the points of A or B whose id matches the extended regular
+# expression, so that two parts of one campaign compare: DIR DIR --only-a 'dt0\.19$'
+# --only-b 'presetlammps2013').  For each matched point it gives
 #   phi rate N_A N_B, then for Q = sigma, p, mu_eff (rheod's sigma/p and its error):
 #   Q_A Q_A_err Q_B Q_B_err   the two values, each with one standard error
 #   Q_rel                     (Q_B - Q_A) / Q_A
@@ -34,17 +38,21 @@ FIGDIR=$CAMPAIGN_FIG_DIR
 NAME=finite-size
 PHIS=
 NSEL=
-USAGE="usage: compare.sh DIR_A DIR_B [--figdir FIGDIR] [--name NAME] [--phis PHI,PHI,...] [--n N]"
+ONLY_A=
+ONLY_B=
+USAGE="usage: compare.sh DIR_A DIR_B [--figdir FIGDIR] [--name NAME] [--phis PHI,PHI,...] [--n N] [--only-a REGEX] [--only-b REGEX]"
 while [ $# -gt 0 ]; do
     case $1 in
     -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
-    --figdir | --name | --phis | --n)
+    --figdir | --name | --phis | --n | --only-a | --only-b)
         [[ $# -ge 2 && $2 != --* ]] || die "$1 needs a value"
         case $1 in
         --figdir) FIGDIR=$2 ;;
         --name) NAME=$2 ;;
         --phis) PHIS=$2 ;;
         --n) NSEL=$2 ;;
+        --only-a) ONLY_A=$2 ;;
+        --only-b) ONLY_B=$2 ;;
         esac
         shift 2
         ;;
@@ -61,6 +69,12 @@ done
 NUM='[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?'
 [ -z "$NSEL" ] || [[ $NSEL =~ ^[1-9][0-9]*$ ]] || die "--n: a number of disks, not '$NSEL'"
 [ -z "$PHIS" ] || [[ $PHIS =~ ^$NUM(,$NUM)*$ ]] || die "--phis: area fractions separated by commas (0.79,0.80), not '$PHIS'"
+for re in "$ONLY_A" "$ONLY_B"; do
+    # bash's =~ says 2 for a regex it cannot compile
+    st=0
+    [[ x =~ $re ]] || st=$?
+    [ "$st" != 2 ] || die "--only-a/--only-b: not an extended regular expression: $re"
+done
 for d in "$A" "$B"; do
     [ -d "$d" ] || die "no directory $d"
     [ -f "$d/results.tsv" ] || die "$d/results.tsv is missing: run $CAMPAIGN_LIB_DIR/collect.sh $d first"
@@ -78,8 +92,8 @@ trap 'rm -rf "$work"' EXIT
 # ---- the selected points of both campaigns, one line each:
 # side phikey ratekey phi nominal_rate n rate sigma sigma_err p p_err mu_eff mu_eff_err id
 for side in A B; do
-    if [ $side = A ]; then d=$A; else d=$B; fi
-    awk -F'\t' -v OFS='\t' -v side=$side -v phis="$PHIS" -v nsel="$NSEL" "$CAMPAIGN_AWK"'
+    if [ $side = A ]; then d=$A re=$ONLY_A; else d=$B re=$ONLY_B; fi
+    awk -F'\t' -v OFS='\t' -v side=$side -v phis="$PHIS" -v nsel="$NSEL" -v re="$re" "$CAMPAIGN_AWK"'
     BEGIN { np = split(phis, P, ","); for (i = 1; i <= np; i++) want[key(P[i])] = 1 }
     NR == 1 {
         for (i = 1; i <= NF; i++) h[$i] = i
@@ -95,6 +109,7 @@ for side in A B; do
         if (!isnum(phi)) next
         if (np && !(key(phi) in want)) next
         if (nsel != "" && $h["n"] + 0 != nsel + 0) next
+        if (re != "" && id !~ re) next
         nom = nominal_rate(id, rate)
         print side, key(phi), key(nom), phi, nom, $h["n"], rate, $h["sigma"], $h["sigma_err"], \
             $h["p"], $h["p_err"], $h["mu_eff"], $h["mu_eff_err"], id
