@@ -131,7 +131,10 @@ else
 fi
 SW_LOW=
 SW_HIGH=
+# what ranks first, in the messages and the figure's title
+RANKED="most bimodal"
 if [ -n "$SWITCH_TH" ]; then
+    RANKED="most even between the states"
     IFS=, read -r SW_LOW SW_HIGH <<< "$SWITCH_TH"
     { is_number "$SW_LOW" && is_number "$SW_HIGH" && awk -v a="$SW_LOW" -v b="$SW_HIGH" 'BEGIN { exit !(a < b) }'; } ||
         die "--switch-thresholds: LOW,HIGH with LOW < HIGH (3e-5,1e-4), not '$SWITCH_TH'"
@@ -347,7 +350,7 @@ hunt_one() {
             k1 = int(k / 2); k2 = k - k1
             for (j = 1; j <= k1; j++) printf "%.4g ", a * exp(log(m / a) * j / (k1 + 1))
             for (j = 1; j <= k2; j++) printf "%.4g ", m * exp(log(b / m) * j / (k2 + 1)) }')
-        say "round $round: most bimodal so far gdot=$best; refining between $lower and $upper: $new"
+        say "round $round: $RANKED so far gdot=$best; refining between $lower and $upper: $new"
         for g in $(rates_down "$new"); do
             grep -q "^$g	" "$OUT/scan.tsv" || measure "$g"
         done
@@ -356,7 +359,7 @@ hunt_one() {
     awk -v g="$best" -F'\t' 'NR == 1 { for (i = 1; i <= NF; i++) h[i] = $i; next }
         $1 == g { for (i = 1; i <= NF; i++) printf "%s=%s%s", h[i], $i, (i < NF ? " " : "\n") }' \
         "$OUT/scan.tsv" > "$OUT/best.txt"
-    say "most bimodal: $(cat "$OUT/best.txt")"
+    say "$RANKED: $(cat "$OUT/best.txt")"
 
     GP=$OUT/coexistence.gp
     colnum() { head -n 1 "$1" | tr '\t' '\n' | grep -nx "$2" | cut -d: -f1; }
@@ -369,7 +372,7 @@ hunt_one() {
         png_terminal 1500 480
         echo "set output '$OUT/coexistence.png'"
         echo "set datafile separator tab"
-        echo "set multiplot layout 1,3 title 'rheod, {/Symbol f} = $PHI, N = $N: most bimodal at {/Symbol g}dot = $best'"
+        echo "set multiplot layout 1,3 title 'rheod, {/Symbol f} = $PHI, N = $N: $RANKED at {/Symbol g}dot = $best'"
         echo "set xlabel 'shear stress {/Symbol s}'"
         [ "$MODE" = log ] && echo "set logscale x; set format x '10^{%T}'; set ylabel 'P(ln {/Symbol s})'" ||
             echo "set ylabel 'P({/Symbol s})'"
@@ -431,7 +434,7 @@ awk -F'\t' -v use="$HIST" '
         n = split(line, f, "\t")
         for (i = 1; i <= n; i++) printf "%s=%s%s", h[i], f[i], (i < n ? " " : "\n")
     }' "$TOP/hunt.tsv" > "$TOP/best.txt" || die "no area fraction gave a usable distribution"
-say "most bimodal of phi = $PHIS: $(cat "$TOP/best.txt")"
+say "$RANKED of phi = $PHIS: $(cat "$TOP/best.txt")"
 
 # BC(gdot) at each phi (from its scan.tsv), the windows the daemon calls bimodal filled
 GP=$TOP/hunt.gp
