@@ -69,12 +69,8 @@ done
 NUM='[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?'
 [ -z "$NSEL" ] || [[ $NSEL =~ ^[1-9][0-9]*$ ]] || die "--n: a number of disks, not '$NSEL'"
 [ -z "$PHIS" ] || [[ $PHIS =~ ^$NUM(,$NUM)*$ ]] || die "--phis: area fractions separated by commas (0.79,0.80), not '$PHIS'"
-for re in "$ONLY_A" "$ONLY_B"; do
-    # bash's =~ says 2 for a regex it cannot compile
-    st=0
-    [[ x =~ $re ]] || st=$?
-    [ "$st" != 2 ] || die "--only-a/--only-b: not an extended regular expression: $re"
-done
+[ -z "$ONLY_A" ] || require_ere --only-a "$ONLY_A"
+[ -z "$ONLY_B" ] || require_ere --only-b "$ONLY_B"
 for d in "$A" "$B"; do
     [ -d "$d" ] || die "no directory $d"
     [ -f "$d/results.tsv" ] || die "$d/results.tsv is missing: run $CAMPAIGN_LIB_DIR/collect.sh $d first"

@@ -57,6 +57,14 @@ die() {
     say "$*"
     exit 1
 }
+# require_ere OPTION REGEX: dies unless REGEX is an extended regular expression bash can
+# compile (=~ says 2 for one it cannot); OPTION names it in the message
+require_ere() {
+    local st=0
+    # shellcheck disable=SC2319 # the status of =~ itself is the point
+    [[ x =~ $2 ]] || st=$?
+    [ "$st" != 2 ] || die "$1: not an extended regular expression: $2"
+}
 
 # find_bins [DIR]: RHEOD and RHEOCTL, both executable, as absolute paths.
 find_bins() {

@@ -81,12 +81,9 @@ done
 case $ENGINE in parallel | local | slurm) ;; *) die "--engine: parallel, local or slurm, not $ENGINE" ;; esac
 [ $DETACH = 0 ] || [ "$ENGINE" = slurm ] || die "--detach: only with --engine slurm"
 [ $DETACH = 0 ] || export RHEOD_SLURM_DETACH=1
-if [ -n "$ONLY" ]; then
-    # bash's =~ says 2 for a regex it cannot compile
-    st=0
-    [[ x =~ $ONLY ]] || st=$?
-    [ "$st" != 2 ] || die "--only: not an extended regular expression: $ONLY"
-fi
+[ -z "$ONLY" ] || require_ere --only "$ONLY"
+# selected ID: the point is one --only runs (every point without --only)
+selected() { [ -z "$ONLY" ] || [[ $1 =~ $ONLY ]]; }
 [ -z "$JOBS" ] || [[ $JOBS =~ ^[1-9][0-9]*$ ]] || die "--jobs: a positive number, not $JOBS"
 NAME=$(basename "$CAMPAIGN" .txt)
 OUT=${OUT:-$CAMPAIGN_OUT_DIR/campaign-$NAME}
@@ -113,23 +110,20 @@ M=$(wc -l < "$POINTS_TMP")
 
 # ---- the cost, and the dry run
 total=0
+nsel=0
 while IFS=$'\t' read -r id spec; do
-    [ -z "$ONLY" ] || [[ $id =~ $ONLY ]] || continue
+    selected "$id" || continue
+    [ $DRY = 0 ] || printf '%s\t%s\n' "$id" "$spec"
+    nsel=$((nsel + 1))
     c=$(point_cost "$spec")
     total=$(awk -v a="$total" -v b="$c" 'BEGIN { printf "%.6g", a + b }')
 done < "$POINTS_TMP"
+[ "$nsel" -gt 0 ] || die "--only $ONLY: no point of $NAME matches (the IDs: --dry-run without --only)"
 # Estimates use 4.5e7 particle-steps per CPU-second: what one rheod job of the paper and
 # finite-size campaigns measured at N = 1000 and 4900 (4.3-5.2e7; about 3e7 on the short
 # points at 1e-2, where the preparation weighs), docs/reproduction.md.
 if [ $DRY = 1 ]; then
-    m=0
-    while IFS=$'\t' read -r id spec; do
-        [ -z "$ONLY" ] || [[ $id =~ $ONLY ]] || continue
-        printf '%s\t%s\n' "$id" "$spec"
-        m=$((m + 1))
-    done < "$POINTS_TMP"
-    [ "$m" -gt 0 ] || die "--only $ONLY: no point of $NAME matches"
-    awk -v t="$total" -v m="$m" 'BEGIN { printf "%d points, %.3g particle-steps: %.2g core-hours at 4.5e7 particle-steps/s\n", m, t, t / 4.5e7 / 3600 }'
+    awk -v t="$total" -v m="$nsel" 'BEGIN { printf "%d points, %.3g particle-steps: %.2g core-hours at 4.5e7 particle-steps/s\n", m, t, t / 4.5e7 / 3600 }'
     exit 0
 fi
 
@@ -193,7 +187,6 @@ JOBFILE=$OUT/jobs.txt
 rm -f "$JOBFILE.tmp"
 left=0
 ndone=0
-nsel=0
 torun=0
 declare -A head cost rungs pcost sel
 heads=()
@@ -208,14 +201,10 @@ while IFS=$'\t' read -r id spec; do
         rungs[$h]=$id
     fi
     head[$id]=$h
-    if [ -z "$ONLY" ] || [[ $id =~ $ONLY ]]; then
-        sel[$id]=1
-        nsel=$((nsel + 1))
-    fi
+    ! selected "$id" || sel[$id]=1
     [ ! -f "$OUT/points/$id/done" ] || { ndone=$((ndone + 1)); continue; }
     pcost[$id]=$(point_cost "$spec")
 done < "$POINTS_TMP"
-[ "$nsel" -gt 0 ] || die "--only $ONLY: no point of $NAME matches (the IDs are in $OUT/points.tsv)"
 for h in "${heads[@]}"; do
     # the chain starts at its first rung not done and ends at its last selected rung
     dirs=()
