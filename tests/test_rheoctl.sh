@@ -307,6 +307,23 @@ is "coexistence --phis: best.txt is the row of hunt.tsv ranked first (bimodal, t
                 if (!k || s > best) { best = s; want = "phi=" $1 " gdot=" $2 " "; k = 1 } }; next }
     { got = $0 }
     END { exit !(index(got, want) == 1) }' "$tmp/coh/hunt.tsv" "$tmp/coh/best.txt"
+is "coexistence --phis: hunt.gp draws each phi's solid share from its switches.tsv" bash -c "
+    grep -qF \"phi0.78/switches.tsv | sort -g' using 1:12\" '$tmp/coh/hunt.gp' &&
+    grep -qF \"phi0.8/switches.tsv | sort -g' using 1:12\" '$tmp/coh/hunt.gp'"
+# --replot: the tables and figures again from the files, with no daemon (a socket nobody has)
+cp -a "$tmp/coh" "$tmp/cor"
+rm -f "$tmp/cor/best.txt" "$tmp/cor/hunt.tsv" "$tmp/cor"/phi*/best.txt
+RHEOCTL=$R timeout 20 bash "$SRC/client/protocols/coexistence-hunt.sh" --socket "$tmp/nobody.sock" \
+    --n 200 --phis 0.78,0.8 --out "$tmp/cor" --replot > "$tmp/out" 2> "$tmp/err"
+report $? "coexistence-hunt.sh --replot of the --phis hunt, no daemon"
+is "coexistence --replot: best.txt and hunt.tsv, the whole and per phi, as the hunt wrote them" bash -c "
+    cmp -s '$tmp/coh/best.txt' '$tmp/cor/best.txt' && cmp -s '$tmp/coh/hunt.tsv' '$tmp/cor/hunt.tsv' &&
+    cmp -s '$tmp/coh/phi0.78/best.txt' '$tmp/cor/phi0.78/best.txt' && cmp -s '$tmp/coh/phi0.8/best.txt' '$tmp/cor/phi0.8/best.txt'"
+RHEOCTL=$R timeout 20 bash "$SRC/client/protocols/coexistence-hunt.sh" --socket "$tmp/nobody.sock" \
+    --phis 0.78,0.79 --out "$tmp/cor" --replot > "$tmp/out" 2> "$tmp/err"
+st=$?
+is "coexistence --replot of an area fraction not hunted: refused (exit $st), naming the missing scan" bash -c "
+    [ $st != 0 ] && grep -q 'no $tmp/cor/phi0.79/scan.tsv' '$tmp/err'"
 RHEOCTL=$R timeout 20 bash "$SRC/client/protocols/coexistence-hunt.sh" --socket "$S" \
     --phis 0.78,0.8 --no-prepare --out "$tmp/coh2" > "$tmp/out" 2> "$tmp/err"
 st=$?

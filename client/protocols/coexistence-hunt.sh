@@ -9,7 +9,7 @@
 #                            [--switch-strain S] [--switch-thresholds LOW,HIGH]
 #                            [--no-switches]
 #                            [--param KEY=VALUE]... [--no-prepare] [--out DIR]
-#                            [--phis "0.7935 0.795"]
+#                            [--phis "0.7935 0.795"] [--replot]
 #
 # A new sample (unless --no-prepare), then for each rate of the scan, highest first:
 #   set-rate GDOT; run strain=SKIP; wait; reset-stats       the transient
@@ -75,7 +75,12 @@
 #   phiPHI/               the files above, for each area fraction
 #   hunt.tsv              phi, then scan.tsv's columns: every (phi, rate) measured
 #   best.txt              the most bimodal (phi, rate) of all, and its statistics
-#   hunt.gp, hunt.png     BC(gdot) at each phi, the windows called bimodal filled
+#   hunt.gp, hunt.png     BC(gdot) at each phi, the windows called bimodal filled, and
+#                         where switches were counted the solid share frac_solid(gdot)
+#
+# --replot: no daemon, no new window: best.txt, hunt.tsv and the figures again from the
+# scan.tsv and switches.tsv files of a finished hunt in --out (give the hunt's options: the
+# ranking follows --switch-thresholds; --hist auto takes the daemon's BC where scan.tsv has it).
 set -euo pipefail
 . "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
@@ -97,6 +102,7 @@ PREPARE=1
 PHIS=
 PARAMS=()
 OUT=
+REPLOT=0
 
 # the options (parse_options in common.sh); defaults above, checks below
 OPTIONS=(
@@ -118,6 +124,7 @@ OPTIONS=(
     "--no-prepare    PREPARE=0"
     "--lin           MODE=lin"
     "--no-switches   SWITCHES=0"
+    "--replot        REPLOT=1"
 )
 parse_options "$@"
 case $HIST in auto | daemon | awk) ;; *) die "--hist is auto, daemon or awk, not $HIST" ;; esac
@@ -141,10 +148,25 @@ if [ -n "$SWITCH_TH" ]; then
 fi
 DSTRAIN=${DSTRAIN:-$(awk -v w="$WINDOW" 'BEGIN { printf "%.6g", w / 2000 }')}
 SWITCH_STRAIN=${SWITCH_STRAIN:-$WINDOW}
+if [ "$REPLOT" = 1 ]; then
+    # what the hunt measured, from its files: the daemon's BC where scan.tsv has one, the
+    # switching columns where switches.tsv exists
+    for d in $(if [ -n "$PHIS" ]; then for p in $(words "$PHIS"); do echo "$OUT/phi$p"; done; else echo "$OUT"; fi); do
+        [ -f "$d/scan.tsv" ] || die "--replot: no $d/scan.tsv (a finished hunt's --out, with its --phis)"
+        [ -f "$d/switches.tsv" ] || SWITCHES=0
+    done
+    if [ "$HIST" = auto ]; then
+        HIST=awk
+        awk -F'\t' 'NR > 1 && $9 != "nan" { found = 1 } END { exit !found }' \
+            "$([ -n "$PHIS" ] && echo "$OUT/phi$(words "$PHIS" | head -n 1)" || echo "$OUT")/scan.tsv" && HIST=daemon
+    fi
+fi
 mkdir -p "$OUT"
 
-connect
-if [ "$HIST" != awk ]; then
+[ "$REPLOT" = 1 ] || connect
+if [ "$REPLOT" = 1 ]; then
+    :
+elif [ "$HIST" != awk ]; then
     if ctl_try help get-hist > /dev/null 2>&1; then
         HIST=daemon
     elif [ "$HIST" = daemon ]; then
@@ -154,7 +176,7 @@ if [ "$HIST" != awk ]; then
         say "rheod has no get-hist: histograms and BC computed here"
     fi
 fi
-if [ "$SWITCHES" = 1 ] && ! ctl_try help set-switch > /dev/null 2>&1; then
+if [ "$REPLOT" = 0 ] && [ "$SWITCHES" = 1 ] && ! ctl_try help set-switch > /dev/null 2>&1; then
     SWITCHES=0
     say "rheod has no set-switch: no switching statistics"
 fi
@@ -332,7 +354,7 @@ best_rate() {
 }
 
 # hunt_one: the scan of one area fraction (PHI) into OUT: a new sample (unless --no-prepare),
-# the rates, the refinement, best.txt and the figure.
+# the rates and the refinement; report_one then writes best.txt and the figure.
 hunt_one() {
     local best lower upper new g round
     mkdir -p "$OUT"
@@ -355,6 +377,11 @@ hunt_one() {
             grep -q "^$g	" "$OUT/scan.tsv" || measure "$g"
         done
     done
+}
+
+# report_one: best.txt and coexistence.png of the scan in OUT (after hunt_one, or --replot).
+report_one() {
+    local best lower upper
     read -r best lower upper <<< "$(best_rate)" || die "no rate with a usable distribution"
     awk -v g="$best" -F'\t' 'NR == 1 { for (i = 1; i <= NF; i++) h[i] = $i; next }
         $1 == g { for (i = 1; i <= NF; i++) printf "%s=%s%s", h[i], $i, (i < NF ? " " : "\n") }' \
@@ -400,7 +427,8 @@ hunt_one() {
 }
 
 if [ -z "$PHIS" ]; then
-    hunt_one
+    [ "$REPLOT" = 1 ] || hunt_one
+    report_one
     exit 0
 fi
 
@@ -410,7 +438,8 @@ TOP=$OUT
 first=1
 for PHI in $(words "$PHIS"); do
     OUT=$TOP/phi$PHI
-    hunt_one
+    [ "$REPLOT" = 1 ] || hunt_one
+    report_one
     if [ $first = 1 ]; then
         printf 'phi\t%s\n' "$(head -n 1 "$OUT/scan.tsv")" > "$TOP/hunt.tsv.tmp"
         first=0
@@ -436,19 +465,22 @@ awk -F'\t' -v use="$HIST" '
     }' "$TOP/hunt.tsv" > "$TOP/best.txt" || die "no area fraction gave a usable distribution"
 say "$RANKED of phi = $PHIS: $(cat "$TOP/best.txt")"
 
-# BC(gdot) at each phi (from its scan.tsv), the windows the daemon calls bimodal filled
+# BC(gdot) at each phi (from its scan.tsv), the windows the daemon calls bimodal filled; and
+# where switches were counted, the share of each window spent solid (switches.tsv's
+# frac_solid, column 12; nan, not drawn, where the window gave no statistics)
 GP=$TOP/hunt.gp
 BCCOL=$([ "$HIST" = daemon ] && echo 9 || echo 8)
 {
     echo "# The coexistence hunt over phi = $PHIS (N=$N): gnuplot $GP"
-    png_terminal 900 560
+    if [ "$SWITCHES" = 1 ]; then png_terminal 1400 560; else png_terminal 900 560; fi
     echo "set output '$TOP/hunt.png'"
     echo "set datafile separator tab"
-    echo "set title 'rheod, N = $N: bimodality against rate (filled: bimodal by get-hist)'"
+    [ "$SWITCHES" = 0 ] || echo "set multiplot layout 1,2 title 'rheod, N = $N: the coexistence hunt'"
+    echo "set title 'bimodality against rate (filled: bimodal by get-hist)'"
     echo "set logscale x; set format x '10^{%T}'"
     echo "set xlabel 'shear rate {/Symbol g}dot'; set ylabel 'bimodality coefficient BC'"
-    echo "set arrow from graph 0, first 5./9 to graph 1, first 5./9 nohead dt 2 lc rgb '#888888'"
-    echo "set key outside right"
+    echo "set arrow 1 from graph 0, first 5./9 to graph 1, first 5./9 nohead dt 2 lc rgb '#888888'"
+    echo "set key top left"
     sep="plot "
     i=0
     for p in $(words "$PHIS"); do
@@ -459,6 +491,21 @@ BCCOL=$([ "$HIST" = daemon ] && echo 9 || echo 8)
         sep=$', \\\n     '
     done
     echo
+    if [ "$SWITCHES" = 1 ]; then
+        echo "set title 'share of the window spent solid (the switching detector)'"
+        echo "set ylabel 'solid share'; set yrange [0:1]"
+        echo "set arrow 1 from graph 0, first 0.5 to graph 1, first 0.5 nohead dt 2 lc rgb '#888888'"
+        sep="plot "
+        i=0
+        for p in $(words "$PHIS"); do
+            i=$((i + 1))
+            printf "%s'< tail -n +2 %s | sort -g' using 1:12 with linespoints lc %d pt 7 title '{/Symbol f} = %s'" \
+                "$sep" "$TOP/phi$p/switches.tsv" "$i" "$p"
+            sep=$', \\\n     '
+        done
+        echo
+        echo "unset multiplot"
+    fi
 } > "$GP"
 plot "$GP"
 say "wrote $TOP/hunt.tsv, $TOP/best.txt$([ -f "$TOP/hunt.png" ] && echo " and $TOP/hunt.png"); each phi's scan in $TOP/phiPHI/"
