@@ -2,7 +2,7 @@
 set terminal pngcairo size 1500,480 font 'sans,10'
 set output 'docs/reproduction/deep-hunt/phi0.7935/coexistence.png'
 set datafile separator tab
-set multiplot layout 1,3 title 'rheod, {/Symbol f} = 0.7935, N = 2500: most bimodal at {/Symbol g}dot = 1.732e-06'
+set multiplot layout 1,3 title 'rheod, {/Symbol f} = 0.7935, N = 2500: most even between the states at {/Symbol g}dot = 1.732e-06'
 set xlabel 'shear stress {/Symbol s}'
 set logscale x; set format x '10^{%T}'; set ylabel 'P(ln {/Symbol s})'
 plot 'docs/reproduction/deep-hunt/phi0.7935/hist-1.732e-06.tsv' skip 1 using 1:6 with histeps lw 2 lc rgb '#d62728' title '{/Symbol g}dot = 1.732e-06', \
