@@ -328,6 +328,16 @@ st=$?
 check "compare.sh --only-a _n100_ --only-b _n400_: the two parts matched, sigma_rel = $FACTOR - 1, N_B = 400" bash -c "$(declare -f rel_ok)
     [ $st = 0 ] && grep -q '^2 points at the same phi and rate' '$tmp/log' &&
     rel_ok '$tmp/both/compare-both.tsv' sigma_rel $(awk -v f=$FACTOR 'BEGIN { print f - 1 }') 2 && rel_ok '$tmp/both/compare-both.tsv' N_B 400 2"
+check "compare.sh: the figure's title names the parts (default labels) and says finite size (N 100 and 400)" \
+    grep -qF 'title "finite size: both (part A) (N = 100, filled) against both (part B) (N = 400, open)"' "$tmp/both/figdata/compare-both.gp"
+timeout 60 "$CAMP/compare.sh" "$tmp/local" "$tmp/same" --label-a 'dt 0.19' --label-b 'dt/4 & more' --figdir "$tmp/figs" --name same > "$tmp/log" 2>&1
+st=$?
+check "compare.sh --label-a/-b: the title has the labels, and no 'finite size' at one N (exit $st)" \
+    bash -c "[ $st = 0 ] && grep -qF 'title \"dt 0.19 (N = 100, filled) against dt/4 & more (N = 100, open)\" noenhanced' '$tmp/same/figdata/compare-same.gp'"
+timeout 60 "$CAMP/compare.sh" "$tmp/local" "$tmp/same" --label-a 'x`touch '"$tmp"'/pwned`' --figdir "$tmp/figs" --name evil > "$tmp/log" 2>&1
+st=$?
+check "compare.sh --label-a with a backquote: refused before any file is written (exit $st)" \
+    bash -c "[ $st != 0 ] && grep -q 'printable text without' '$tmp/log' && [ ! -e '$tmp/same/compare-evil.tsv' ] && [ ! -e '$tmp/pwned' ]"
 timeout 60 "$CAMP/compare.sh" "$tmp/both" "$tmp/both" --only-a '(' --only-b '_n400_' > "$tmp/log" 2>&1
 st=$?
 check "compare.sh --only-a that is not a regular expression is refused" \

@@ -5,6 +5,7 @@
 #
 # usage: compare.sh DIR_A DIR_B [--figdir FIGDIR] [--name NAME] [--phis PHI,PHI,...]
 #                   [--n N] [--only-a REGEX] [--only-b REGEX]
+#                   [--label-a TEXT] [--label-b TEXT]
 #
 # Reads DIR_A/results.tsv and DIR_B/results.tsv (collect.sh DIR writes them) and joins
 # their points on (phi, rate): phi by value (0.80 = 0.8), the rate by the point's nominal
@@ -26,7 +27,9 @@
 # FIGDIR/NAME.png (default FIGDIR: docs/reproduction of this source tree; installed:
 # figures/ here; NAME: finite-size): sigma(gdot) log-log on the left, mu_eff(gdot) on the right, against the measured
 # rate, every point of both campaigns at the compared phi; one colour per phi, filled
-# symbols and lines for A, open symbols (dashed) for B.  Its data and gnuplot script stay
+# symbols and lines for A, open symbols (dashed) for B; its title names them by --label-a
+# and --label-b (default: the directories' names, "(part A)" and "(part B)" added under
+# --only-a and --only-b), with their N, and says "finite size" when the N differ.  Its data and gnuplot script stay
 # in DIR_B/figdata/compare-NAME.dat and .gp (gnuplot DIR_B/figdata/compare-NAME.gp remakes
 # it).  Without gnuplot the tables are still written, and the figure is not (a warning).
 set -euo pipefail
@@ -40,11 +43,13 @@ PHIS=
 NSEL=
 ONLY_A=
 ONLY_B=
-USAGE="usage: compare.sh DIR_A DIR_B [--figdir FIGDIR] [--name NAME] [--phis PHI,PHI,...] [--n N] [--only-a REGEX] [--only-b REGEX]"
+LABEL_A=
+LABEL_B=
+USAGE="usage: compare.sh DIR_A DIR_B [--figdir FIGDIR] [--name NAME] [--phis PHI,PHI,...] [--n N] [--only-a REGEX] [--only-b REGEX] [--label-a TEXT] [--label-b TEXT]"
 while [ $# -gt 0 ]; do
     case $1 in
     -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
-    --figdir | --name | --phis | --n | --only-a | --only-b)
+    --figdir | --name | --phis | --n | --only-a | --only-b | --label-a | --label-b)
         [[ $# -ge 2 && $2 != --* ]] || die "$1 needs a value"
         case $1 in
         --figdir) FIGDIR=$2 ;;
@@ -53,6 +58,8 @@ while [ $# -gt 0 ]; do
         --n) NSEL=$2 ;;
         --only-a) ONLY_A=$2 ;;
         --only-b) ONLY_B=$2 ;;
+        --label-a) LABEL_A=$2 ;;
+        --label-b) LABEL_B=$2 ;;
         esac
         shift 2
         ;;
@@ -71,6 +78,11 @@ NUM='[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?'
 [ -z "$PHIS" ] || [[ $PHIS =~ ^$NUM(,$NUM)*$ ]] || die "--phis: area fractions separated by commas (0.79,0.80), not '$PHIS'"
 [ -z "$ONLY_A" ] || require_ere --only-a "$ONLY_A"
 [ -z "$ONLY_B" ] || require_ere --only-b "$ONLY_B"
+# the labels go into a gnuplot string: no quote, backslash or backquote (gnuplot would
+# substitute a command between backquotes), nothing unprintable
+for l in "$LABEL_A" "$LABEL_B"; do
+    [[ $l != *[\"\`\\]* && $l != *[^[:print:]]* ]] || die "--label-a/--label-b: printable text without \", \\ or \`, not '$l'"
+done
 for d in "$A" "$B"; do
     [ -d "$d" ] || die "no directory $d"
     [ -f "$d/results.tsv" ] || die "$d/results.tsv is missing: run $CAMPAIGN_LIB_DIR/collect.sh $d first"
@@ -78,6 +90,8 @@ for d in "$A" "$B"; do
 done
 A=$(cd "$A" && pwd)
 B=$(cd "$B" && pwd)
+LABEL_A=${LABEL_A:-$(basename "$A")${ONLY_A:+ (part A)}}
+LABEL_B=${LABEL_B:-$(basename "$B")${ONLY_B:+ (part B)}}
 FD=$B/figdata
 OUT_TSV=$B/compare-$NAME.tsv
 DAT=$FD/compare-$NAME.dat
@@ -257,7 +271,7 @@ plotlist() {
     printf '%s\n' "$s"
 }
 cat > "$GP" << EOF
-# Finite size: $A (N = $NA) against $B (N = $NB) (gnuplot $GP)
+# compare.sh: $A (N = $NA) against $B (N = $NB) (gnuplot $GP)
 $TERM_LINE
 set output '$PNG'
 set linetype 1 lc rgb '#1f77b4'
@@ -273,7 +287,7 @@ set linetype 10 lc rgb '#17becf'
 set linetype cycle 10
 set grid back lc rgb '#dddddd'
 set key box opaque samplen 2 spacing 1.1 font ',10'
-set multiplot layout 1,2 title "finite size: $(basename "$A") (N = $NA, filled) against $(basename "$B") (N = $NB, open)"
+set multiplot layout 1,2 title "$([ "$NA" = "$NB" ] || echo "finite size: ")$LABEL_A (N = $NA, filled) against $LABEL_B (N = $NB, open)" noenhanced
 set logscale x; set format x '10^{%T}'
 set xrange $XR
 set logscale y; set format y '10^{%T}'
