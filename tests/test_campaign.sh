@@ -277,6 +277,17 @@ check "a campaign whose points changed is refused in the old directory" \
 if command -v gnuplot > /dev/null 2>&1; then
     timeout 60 "$CAMP/figures.sh" "$tmp/local" --figdir "$tmp/figs" > "$tmp/log" 2>&1
     check "figures.sh makes the six PNGs (exit $?)" test "$(find "$tmp/figs" -maxdepth 1 -name 'local-fig[1-6]-*.png' 2> /dev/null | wc -l)" = 6
+    check "figures.sh: the flow curve holds both points" test "$(tail -n +2 "$tmp/local/figdata/flow-phi0.79-n100.tsv" | wc -l)" = 2
+    timeout 60 "$CAMP/figures.sh" "$tmp/local" --figdir "$tmp/figs" --prefix one --only '_rate2e-2_' > "$tmp/log" 2>&1
+    st=$?
+    check "figures.sh --only _rate2e-2_: the six PNGs, the flow curve the one matching point (exit $st)" bash -c "
+        [ $st = 0 ] && [ \$(find '$tmp/figs' -maxdepth 1 -name 'one-fig[1-6]-*.png' | wc -l) = 6 ] &&
+        [ \$(tail -n +2 '$tmp/local/figdata/flow-phi0.79-n100.tsv' | wc -l) = 1 ] &&
+        awk -F'\t' 'NR == 2 { exit !(\$1 > 1.5e-2) }' '$tmp/local/figdata/flow-phi0.79-n100.tsv'"
+    timeout 60 "$CAMP/figures.sh" "$tmp/local" --figdir "$tmp/figs" --prefix none --only 'presetlammps2013' > "$tmp/log" 2>&1
+    st=$?
+    check "figures.sh --only matching no point: refused, no figure (exit $st)" bash -c "
+        [ $st != 0 ] && grep -q 'no finished point' '$tmp/log' && [ -z \"\$(find '$tmp/figs' -name 'none-*')\" ]"
 else
     echo "skip gnuplot is not installed: no figures"
 fi

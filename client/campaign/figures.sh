@@ -2,9 +2,11 @@
 # figures.sh: the paper's six figures from a campaign directory, as PNGs (gnuplot).
 #
 # usage: figures.sh DIR [--figdir FIGDIR] [--prefix NAME] [--corr-phi PHI]
-#                   [--hist-rate RATE] [--series-phi PHI]
+#                   [--hist-rate RATE] [--series-phi PHI] [--only REGEX]
 #
-# Reads DIR/results.tsv (collect.sh; run first if it is missing) and the tables of the
+# Reads DIR/results.tsv (collect.sh; run first if it is missing; with --only just its
+# points whose id matches the extended regular expression: one model of a campaign that
+# holds two at the same phi, rate and N, as the deep one does) and the tables of the
 # points (DIR/points/ID/hist-log.tsv, corr.tsv, series.tsv) and writes, into FIGDIR
 # (default: docs/reproduction of this source tree; installed: figures/ here),
 # NAME-fig1-flow.png ... NAME-fig6-dissipation.png, NAME being the campaign's (DIR's name
@@ -36,10 +38,11 @@ PREFIX=
 CORR_PHI=
 HIST_RATE=
 SERIES_PHI=
+ONLY=
 while [ $# -gt 0 ]; do
     case $1 in
     -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
-    --figdir | --prefix | --corr-phi | --hist-rate | --series-phi)
+    --figdir | --prefix | --corr-phi | --hist-rate | --series-phi | --only)
         [ $# -ge 2 ] || die "$1 needs a value"
         case $1 in
         --figdir) FIGDIR=$2 ;;
@@ -47,6 +50,7 @@ while [ $# -gt 0 ]; do
         --corr-phi) CORR_PHI=$2 ;;
         --hist-rate) HIST_RATE=$2 ;;
         --series-phi) SERIES_PHI=$2 ;;
+        --only) ONLY=$2 ;;
         esac
         shift 2
         ;;
@@ -61,6 +65,17 @@ DIR=$(cd "$DIR" && pwd)
 [ -f "$DIR/results.tsv" ] || "$CAMPAIGN_LIB_DIR/collect.sh" "$DIR"
 RES=$DIR/results.tsv
 [ "$(wc -l < "$RES")" -gt 1 ] || die "$RES has no finished point"
+if [ -n "$ONLY" ]; then
+    require_ere --only "$ONLY"
+    work=$(mktemp -d "${TMPDIR:-/tmp}/figures.XXXXXX")
+    trap 'rm -rf "$work"' EXIT
+    awk -F'\t' -v re="$ONLY" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "id") k = i; print; next }
+        k && $k ~ re' "$RES" > "$work/results.tsv"
+    RES=$work/results.tsv
+    [ "$(wc -l < "$RES")" -gt 1 ] || die "--only: no finished point of $DIR/results.tsv has an id matching '$ONLY'"
+fi
+# the points drawn (results.tsv's ids), one per line
+SELECTED=$(awk -F'\t' 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "id") k = i; next } k { print $k }' "$RES")
 NAME=$(basename "$DIR")
 PREFIX=${PREFIX:-${NAME#campaign-}}
 mkdir -p "$FIGDIR" "$DIR/figdata"
@@ -272,6 +287,7 @@ fi
 if [ -z "$CORR_PHI" ]; then
     CORR_PHI=$(for pd in "$DIR"/points/*/; do
         [[ -f $pd/corr.tsv && -f $pd/done ]] || continue
+        grep -qxF "$(basename "$pd")" <<< "$SELECTED" || continue
         grep -v '^#' "$pd/point.txt" | head -n 1 | tr ' ' '\n' | sed -n 's/^phi=//p'
     done | sort -g | uniq -c | sort -k1,1nr -k2,2g | awk 'NR == 1 { print $2 }')
 fi
