@@ -259,6 +259,10 @@ printf 'phi=0.79 rate=1e-2 n=100 skip=0.01 measure=0.01 mu=-3\n' > "$tmp/bad.txt
 runner "$tmp/bad.txt" --out "$tmp/bad"
 check "a parameter rheod refuses is reported before anything runs" \
     bash -c "[ $st != 0 ] && grep -q 'refuses' '$tmp/log' && [ ! -d '$tmp/bad/points' ]"
+printf 'phi=0.79 rate=1e-2 n=100 skip=0.01 measure=0.01 seeds=2,3\n' > "$tmp/bad.txt"
+runner "$tmp/bad.txt" --out "$tmp/bad" --dry-run
+check "the dry run checks the parameters too: a misspelt key (seeds=) is refused, naming it" \
+    bash -c "[ $st != 0 ] && grep -q \"refuses 'set-param seed=1 seeds=2,3'\" '$tmp/log' && ! grep -q 'core-hours' '$tmp/log'"
 printf 'phi=0.79 rate=1e-2 n=100 skip=0.01 measure=0.01 ladder=Down\n' > "$tmp/bad.txt"
 runner "$tmp/bad.txt" --out "$tmp/bad"
 check "a ladder name that is not a name is refused" bash -c "[ $st != 0 ] && grep -q 'bad.txt:1: ladder=Down is not a name' '$tmp/log'"

@@ -34,7 +34,8 @@
 # NAME the campaign file's name without .txt) gets
 # campaign.txt (a copy), points.tsv (ID and expanded point), jobs.txt, joblog.txt,
 # run.log (one line per invocation: wall time, CPU time of the points run), and, from
-# collect.sh, results.tsv.  --dry-run prints the points and the estimated cost and stops.
+# collect.sh, results.tsv.  --dry-run checks the parameters against rheod as a run does,
+# prints the points and the estimated cost and stops.
 # Binaries: --bin DIR, else $RHEOD and $RHEOCTL, else PATH, else build/bin of the tree.
 # Exit status: 0 when every point is done, 1 otherwise.
 set -euo pipefail
@@ -108,26 +109,8 @@ expand_campaign "$CAMPAIGN" > "$POINTS_TMP" || die "$CAMPAIGN: not a valid campa
 M=$(wc -l < "$POINTS_TMP")
 [ "$M" -gt 0 ] || die "$CAMPAIGN has no points"
 
-# ---- the cost, and the dry run
-total=0
-nsel=0
-while IFS=$'\t' read -r id spec; do
-    selected "$id" || continue
-    [ $DRY = 0 ] || printf '%s\t%s\n' "$id" "$spec"
-    nsel=$((nsel + 1))
-    c=$(point_cost "$spec")
-    total=$(awk -v a="$total" -v b="$c" 'BEGIN { printf "%.6g", a + b }')
-done < "$POINTS_TMP"
-[ "$nsel" -gt 0 ] || die "--only $ONLY: no point of $NAME matches (the IDs: --dry-run without --only)"
-# Estimates use 4.5e7 particle-steps per CPU-second: what one rheod job of the paper and
-# finite-size campaigns measured at N = 1000 and 4900 (4.3-5.2e7; about 3e7 on the short
-# points at 1e-2, where the preparation weighs), docs/reproduction.md.
-if [ $DRY = 1 ]; then
-    awk -v t="$total" -v m="$nsel" 'BEGIN { printf "%d points, %.3g particle-steps: %.2g core-hours at 4.5e7 particle-steps/s\n", m, t, t / 4.5e7 / 3600 }'
-    exit 0
-fi
-
-# ---- the parameters, checked once per distinct set against a short-lived rheod
+# ---- the parameters, checked once per distinct set against a short-lived rheod (the dry
+# run too: a misspelt key is found before the hours are planned)
 PROBE=$(mktemp -d "${TMPDIR:-/tmp}/rheod-probe.XXXXXX")
 "$RHEOD" --socket "$PROBE/s" --data-dir "$PROBE" --log "$PROBE/log" &
 for _ in $(seq 50); do
@@ -151,6 +134,25 @@ while IFS=$'\t' read -r id spec; do
     done
 done < "$POINTS_TMP"
 stop_probe
+
+# ---- the cost, and the dry run
+total=0
+nsel=0
+while IFS=$'\t' read -r id spec; do
+    selected "$id" || continue
+    [ $DRY = 0 ] || printf '%s\t%s\n' "$id" "$spec"
+    nsel=$((nsel + 1))
+    c=$(point_cost "$spec")
+    total=$(awk -v a="$total" -v b="$c" 'BEGIN { printf "%.6g", a + b }')
+done < "$POINTS_TMP"
+[ "$nsel" -gt 0 ] || die "--only $ONLY: no point of $NAME matches (the IDs: --dry-run without --only)"
+# Estimates use 4.5e7 particle-steps per CPU-second: what one rheod job of the paper and
+# finite-size campaigns measured at N = 1000 and 4900 (4.3-5.2e7; about 3e7 on the short
+# points at 1e-2, where the preparation weighs), docs/reproduction.md.
+if [ $DRY = 1 ]; then
+    awk -v t="$total" -v m="$nsel" 'BEGIN { printf "%d points, %.3g particle-steps: %.2g core-hours at 4.5e7 particle-steps/s\n", m, t, t / 4.5e7 / 3600 }'
+    exit 0
+fi
 
 # ---- the point directories
 { mkdir -p "$OUT/points" 2> /dev/null && [ -w "$OUT" ] && [ -w "$OUT/points" ]; } || die "cannot write the campaign directory $OUT"
