@@ -122,6 +122,26 @@ if command -v gnuplot > /dev/null; then
 fi
 PATH=$DL_BIN:$PATH "$SW" "$C" --low 2e-4 --high 5e-4 --name t2 --phis 0.79 --figdir "$T/figs" > /dev/null 2>&1
 dl_check "switching.sh --phis 0.79: only that point" test "$(tail -n +2 "$C/switching-t2.tsv" | cut -f 2)" = 0.79
+dl_check "switching.sh: each point's line on stdout names it" \
+    bash -c "grep -q '^phi0.8_rate1e-3: 15 switches' '$T/out' && grep -q '^phi0.79_rate1e-3: 0 switches' '$T/out'"
+# a second model at the telegraph's phi and rate: the table holds both, the figure (one
+# panel per phi and rate) is not drawn, and --only chooses
+mkpoint phi0.8_rate1e-3_presetx 0.8 1e-3 finished "$T/flat.tsv"
+rm -f "$T/figs/t3.png"
+PATH=$DL_BIN:$PATH "$SW" "$C" --low 2e-4 --high 5e-4 --name t3 --figdir "$T/figs" > "$T/out" 2> "$T/err"
+st=$?
+dl_check "switching.sh: two points at one phi and rate: both in the table, no figure, a message naming them (exit $st)" \
+    bash -c "[ $st = 0 ] && [ \$(tail -n +2 '$C/switching-t3.tsv' | wc -l) = 3 ] && [ ! -e '$T/figs/t3.png' ] &&
+        grep -q 'phi0.8_rate1e-3.* and .*phi0.8_rate1e-3.* share a phi and a rate' '$T/err'"
+PATH=$DL_BIN:$PATH "$SW" "$C" --low 2e-4 --high 5e-4 --name t4 --only '_presetx$' --figdir "$T/figs" > "$T/out" 2> "$T/err"
+st=$?
+dl_check "switching.sh --only _presetx\$: that point alone, no switch in its flat series (exit $st)" \
+    bash -c "[ $st = 0 ] && [ \"\$(tail -n +2 '$C/switching-t4.tsv' | cut -f 1,8)\" = \"\$(printf 'phi0.8_rate1e-3_presetx\t0')\" ]"
+PATH=$DL_BIN:$PATH "$SW" "$C" --low 2e-4 --high 5e-4 --only '(' > /dev/null 2> "$T/err"
+st=$?
+dl_check "switching.sh --only that is not a regular expression: refused (exit $st)" \
+    bash -c "[ $st != 0 ] && grep -q 'not an extended regular expression' '$T/err'"
+rm -rf "$C/points/phi0.8_rate1e-3_presetx"
 PATH=$DL_BIN:$PATH "$SW" "$C" --low 5e-4 --high 2e-4 > /dev/null 2> "$T/err"
 st=$?
 dl_check "switching.sh: thresholds out of order refused (exit $st)" bash -c "[ $st = 1 ] && grep -q '0 < --low < --high' '$T/err'"

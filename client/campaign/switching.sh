@@ -2,11 +2,13 @@
 # switching.sh: the switching between a flowing and a jammed state in a campaign's streamed
 # stress series, with thresholds the user chooses, and the series themselves in one figure.
 #
-# usage: switching.sh DIR --low X --high Y [--phis PHI,...] [--name NAME] [--figdir FIGDIR]
+# usage: switching.sh DIR --low X --high Y [--phis PHI,...] [--only REGEX] [--name NAME]
+#                     [--figdir FIGDIR]
 #
 # For every finished point of DIR (a campaign directory, run-campaign.sh) that streamed its
 # stress (observe=series: DIR/points/ID/series.tsv), at the area fractions of --phis when
-# given, `rheod-series switches series.tsv --low X --high Y`: the sample is fluid once sxy
+# given, and whose id matches --only (an extended regular expression) when given,
+# `rheod-series switches series.tsv --low X --high Y`: the sample is fluid once sxy
 # falls below X, solid once it rises above Y (two thresholds, so that noise about one of
 # them is no switch), and the tool counts the switches and the dwell strains of each state.
 # collect.sh's columns use --auto (thresholds at the peaks of a bimodal fit of the series),
@@ -20,6 +22,8 @@
 #   FIGDIR/NAME.png          sxy against strain of each point (a row per phi, a column per
 #                            rate, log stress), the thresholds dashed, the solid fraction
 #                            in each panel's title; data and script in DIR/figdata/NAME.*
+#                            (not drawn when two points share a phi and a rate, as two
+#                            models of one campaign do: --only chooses one)
 # NAME defaults to switching; FIGDIR to docs/reproduction of this source tree (installed:
 # figures/ here).  Without gnuplot the table is still written.
 set -euo pipefail
@@ -29,18 +33,20 @@ DIR=
 LOW=
 HIGH=
 PHIS=
+ONLY=
 NAME=switching
 FIGDIR=$CAMPAIGN_FIG_DIR
-USAGE="usage: switching.sh DIR --low X --high Y [--phis PHI,...] [--name NAME] [--figdir FIGDIR]"
+USAGE="usage: switching.sh DIR --low X --high Y [--phis PHI,...] [--only REGEX] [--name NAME] [--figdir FIGDIR]"
 while [ $# -gt 0 ]; do
     case $1 in
     -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
-    --low | --high | --phis | --name | --figdir)
+    --low | --high | --phis | --only | --name | --figdir)
         [[ $# -ge 2 && $2 != --* ]] || die "$1 needs a value"
         case $1 in
         --low) LOW=$2 ;;
         --high) HIGH=$2 ;;
         --phis) PHIS=$2 ;;
+        --only) ONLY=$2 ;;
         --name) NAME=$2 ;;
         --figdir) FIGDIR=$2 ;;
         esac
@@ -60,6 +66,7 @@ NUM='[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?'
 awk -v a="$LOW" -v b="$HIGH" 'BEGIN { exit !(a > 0 && b > a) }' || die "need 0 < --low < --high (got $LOW, $HIGH)"
 [[ $NAME =~ ^[A-Za-z0-9._-]+$ ]] || die "--name: letters, digits, '.', '_' and '-' only, not '$NAME'"
 [ -z "$PHIS" ] || [[ $PHIS =~ ^$NUM(,$NUM)*$ ]] || die "--phis: area fractions separated by commas, not '$PHIS'"
+[ -z "$ONLY" ] || require_ere --only "$ONLY"
 [ -d "$DIR/points" ] || die "$DIR is not a campaign directory (no points/)"
 DIR=$(cd "$DIR" && pwd)
 TOOL=
@@ -77,6 +84,7 @@ COLS="low high switches rate_strain n_solid dwell_strain_solid dwell_strain_soli
     for pd in "$DIR"/points/*/; do
         pd=${pd%/}
         [[ -f $pd/done && -s $pd/series.tsv && -f $pd/point.txt ]] || continue
+        [[ -z $ONLY || ${pd##*/} =~ $ONLY ]] || continue
         spec=$(grep -v '^#' "$pd/point.txt" | head -n 1)
         phi=$(spec_get phi "$spec")
         if [ -n "$PHIS" ]; then
@@ -102,12 +110,17 @@ COLS="low high switches rate_strain n_solid dwell_strain_solid dwell_strain_soli
 } > "$OUT.tmp"
 mv -f "$OUT.tmp" "$OUT"
 npts=$(($(wc -l < "$OUT") - 1))
-[ "$npts" -gt 0 ] || die "no finished point of $DIR streamed its stress${PHIS:+ at phi = $PHIS} (observe=series)"
-awk -F'\t' 'NR > 1 { printf "%s: phi=%s rate=%s  %s switches (%.3g per strain), solid %.0f%% of the window, dwell solid %.3g +- %.2g, fluid %.3g +- %.2g\n",
-    FILENAME, $2, $3, $8, $9, 100 * $13, $11, $12, $15, $16 }' "$OUT" | sed 's|^[^:]*: ||'
+[ "$npts" -gt 0 ] || die "no finished point of $DIR streamed its stress${PHIS:+ at phi = $PHIS}${ONLY:+ with an id matching $ONLY} (observe=series)"
+awk -F'\t' 'NR > 1 { printf "%s: %s switches (%.3g per strain), solid %.0f%% of the window, dwell solid %.3g +- %.2g, fluid %.3g +- %.2g\n",
+    $1, $8, $9, 100 * $13, $11, $12, $15, $16 }' "$OUT"
 say "wrote $OUT ($npts points)"
 
 # ---- the figure: one panel per point, rows by phi, columns by rate (highest first)
+twins=$(awk -F'\t' 'NR > 1 { k = ($2 + 0) SUBSEP ($3 + 0); if (k in id) { print id[k] " and " $1; exit } id[k] = $1 }' "$OUT")
+if [ -n "$twins" ]; then
+    say "$twins share a phi and a rate: no figure (one panel each; choose the points with --only)"
+    exit 0
+fi
 if ! command -v gnuplot > /dev/null 2>&1; then
     say "gnuplot not found: no figure (apt-get install gnuplot-nox)"
     exit 0
