@@ -90,6 +90,23 @@ check "each point has result.txt, done, hist, corr and series tables" \
     bash -c "for d in '$tmp/local'/points/*/; do for f in result.txt done hist-log.tsv corr.tsv series.tsv; do [ -s \$d/\$f ] || exit 1; done; done"
 check "a line per finished point, with a count" test "$(grep -c '^done phi.* \[[12]/2\]$' "$tmp/log")" = 2
 
+# ---- table.sh: the docs' Markdown table of results.tsv
+timeout 60 "$CAMP/table.sh" "$tmp/local" > "$tmp/table.md" 2> "$tmp/log"
+st=$?
+check "table.sh: a header, a rule and a row per point, highest rate first (exit $st)" bash -c "
+    [ $st = 0 ] && [ \$(wc -l < '$tmp/table.md') = 4 ] && head -n 1 '$tmp/table.md' | grep -q '^| N | model | phi | rate | sigma |' &&
+    [ \"\$(sed -n '3p;4p' '$tmp/table.md' | cut -d '|' -f 2-5 | tr -d ' ' | tr '\n' ' ')\" = '100|literal|0.79|2e-2 100|literal|0.79|1e-2 ' ]"
+check "table.sh: each row's sigma +- err is results.tsv's to 3 digits" bash -c "
+    awk -F'\t' 'NR == 1 { for (i = 1; i <= NF; i++) h[\$i] = i; next }
+        { print sprintf(\"%.3g +- %.3g\", \$h[\"sigma\"], \$h[\"sigma_err\"]) }' '$R' | sort > '$tmp/want'
+    sed -n '3,\$p' '$tmp/table.md' | awk -F' [|] ' '{ print \$5 }' | sort | cmp -s - '$tmp/want'"
+timeout 60 "$CAMP/table.sh" "$tmp/local" --only '_rate1e-2_' > "$tmp/table1.md" 2> "$tmp/log"
+check "table.sh --only _rate1e-2_: that point's row alone" bash -c "
+    [ \$(wc -l < '$tmp/table1.md') = 3 ] && grep -q '^| 100 | literal | 0.79 | 1e-2 |' '$tmp/table1.md'"
+timeout 60 "$CAMP/table.sh" "$tmp/local" --only 'presetx' > /dev/null 2> "$tmp/log"
+st=$?
+check "table.sh --only matching nothing: an error (exit $st)" bash -c "[ $st != 0 ] && grep -q 'no point of' '$tmp/log'"
+
 # ---- rerunning skips the finished points
 before=$(stat -c %Y "$tmp"/local/points/*/done | tr '\n' ' ')
 runner "$tmp/tiny.txt" --engine local --out "$tmp/local"
