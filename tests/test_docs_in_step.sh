@@ -2,8 +2,8 @@
 # does now: the range text of `set-param dt=1e9` (docs/protocol.md), the message for a
 # missing checkpoint and the state `load` gives (docs/files.md), the streams `subscribe`
 # and `rheoctl follow` take (docs/protocol.md, rheoctl --help), the protocol scripts the
-# README lists, and the cost comment of campaigns/quick.txt against run-campaign.sh's
-# --dry-run.
+# README lists, the cost comment of campaigns/quick.txt against run-campaign.sh's
+# --dry-run, and the deep campaign's table in docs/reproduction.md against its results.
 source "$(dirname "$0")/daemon_lib.sh"
 dl_init test_docs_in_step "$1"
 SRC=$(cd "$(dirname "$0")/.." && pwd)
@@ -92,4 +92,16 @@ dl_check "... its rate ($c_rate) is the runner's ($rate)" \
     awk -v a="$c_rate" -v b="$rate" 'BEGIN { exit !(a > 0 && a == b + 0) }'
 dl_check "... its core-minutes ($c_min) are the dry run's ($hours core-hours) within 20%" \
     awk -v m="$c_min" -v h="$hours" 'BEGIN { x = h * 60; exit !(m > 0 && m > 0.8 * x && m < 1.2 * x) }'
+
+# ---- the deep campaign's table in docs/reproduction.md against its committed results ----
+# (the table after the line naming table.sh's command, up to the first line that is not a row)
+REPRO=$SRC/docs/reproduction.md
+cmdline=$(grep -m 1 "^client/campaign/table.sh docs/reproduction/deep " "$REPRO" || true)
+only=$(printf '%s\n' "$cmdline" | sed -n "s/.* --only '\([^']*\)'.*/\1/p")
+dl_check "docs/reproduction.md names the command of its deep table ($cmdline)" test -n "$only"
+doc_table=$(awk -v c="$cmdline" '$0 == c { t = 1; next } t == 1 && /^\| N \| model \|/ { t = 2 } t == 2 && !/^\|/ { exit } t == 2' "$REPRO")
+tool_table=$(bash "$SRC/client/campaign/table.sh" "$SRC/docs/reproduction/deep" --only "$only" 2>&1)
+dl_note "deep table: $(printf '%s\n' "$doc_table" | wc -l) lines in the docs, $(printf '%s\n' "$tool_table" | wc -l) from table.sh"
+dl_check "... and the table is table.sh's output of docs/reproduction/deep/results.tsv, row for row" \
+    test -n "$doc_table" -a "$doc_table" = "$tool_table"
 dl_finish
