@@ -156,7 +156,7 @@ if [ "$REPLOT" = 1 ]; then
         [ -f "$d/switches.tsv" ] || SWITCHES=0
     done
     if [ "$HIST" = auto ]; then
-        HIST=awk
+        HIST="awk"
         awk -F'\t' 'NR > 1 && $9 != "nan" { found = 1 } END { exit !found }' \
             "$([ -n "$PHIS" ] && echo "$OUT/phi$(words "$PHIS" | head -n 1)" || echo "$OUT")/scan.tsv" && HIST=daemon
     fi
