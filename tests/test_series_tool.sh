@@ -124,15 +124,20 @@ PATH=$DL_BIN:$PATH "$SW" "$C" --low 2e-4 --high 5e-4 --name t2 --phis 0.79 --fig
 dl_check "switching.sh --phis 0.79: only that point" test "$(tail -n +2 "$C/switching-t2.tsv" | cut -f 2)" = 0.79
 dl_check "switching.sh: each point's line on stdout names it" \
     bash -c "grep -q '^phi0.8_rate1e-3: 15 switches' '$T/out' && grep -q '^phi0.79_rate1e-3: 0 switches' '$T/out'"
-# a second model at the telegraph's phi and rate: the table holds both, the figure (one
-# panel per phi and rate) is not drawn, and --only chooses
+# a second model at the telegraph's phi and rate: the table holds both, the figure gets a
+# row per ladder (each panel titled with its ladder where a phi has several), and --only
+# chooses
 mkpoint phi0.8_rate1e-3_presetx 0.8 1e-3 finished "$T/flat.tsv"
-rm -f "$T/figs/t3.png"
 PATH=$DL_BIN:$PATH "$SW" "$C" --low 2e-4 --high 5e-4 --name t3 --figdir "$T/figs" > "$T/out" 2> "$T/err"
 st=$?
-dl_check "switching.sh: two points at one phi and rate: both in the table, no figure, a message naming them (exit $st)" \
-    bash -c "[ $st = 0 ] && [ \$(tail -n +2 '$C/switching-t3.tsv' | wc -l) = 3 ] && [ ! -e '$T/figs/t3.png' ] &&
-        grep -q 'phi0.8_rate1e-3.* and .*phi0.8_rate1e-3.* share a phi and a rate' '$T/err'"
+dl_check "switching.sh: two points at one phi and rate: both in the table (exit $st)" \
+    bash -c "[ $st = 0 ] && [ \$(tail -n +2 '$C/switching-t3.tsv' | wc -l) = 3 ]"
+if command -v gnuplot > /dev/null; then
+    dl_check "switching.sh: ... the figure has three rows, the two at phi 0.8 named by their ladders" \
+        bash -c "grep -q 'multiplot layout 3,1 ' '$C/figdata/t3.gp' &&
+            grep -q \"Symbol f} = 0.8 (presetx), \" '$C/figdata/t3.gp' && grep -q \"Symbol f} = 0.8, \" '$C/figdata/t3.gp' &&
+            grep -q \"Symbol f} = 0.79, \" '$C/figdata/t3.gp' && [ -s '$T/figs/t3.png' ]"
+fi
 PATH=$DL_BIN:$PATH "$SW" "$C" --low 2e-4 --high 5e-4 --name t4 --only '_presetx$' --figdir "$T/figs" > "$T/out" 2> "$T/err"
 st=$?
 dl_check "switching.sh --only _presetx\$: that point alone, no switch in its flat series (exit $st)" \

@@ -22,8 +22,8 @@
 #   FIGDIR/NAME.png          sxy against strain of each point (a row per phi, a column per
 #                            rate, log stress), the thresholds dashed, the solid fraction
 #                            in each panel's title; data and script in DIR/figdata/NAME.*
-#                            (not drawn when two points share a phi and a rate, as two
-#                            models of one campaign do: --only chooses one)
+#                            (a row per ladder: where several share a phi, as seeds or
+#                            two models of one campaign do, each panel's title names it)
 # NAME defaults to switching; FIGDIR to docs/reproduction of this source tree (installed:
 # figures/ here).  Without gnuplot the table is still written.
 set -euo pipefail
@@ -115,12 +115,8 @@ awk -F'\t' 'NR > 1 { printf "%s: %s switches (%.3g per strain), solid %.0f%% of 
     $1, $8, $9, 100 * $13, $11, $12, $15, $16 }' "$OUT"
 say "wrote $OUT ($npts points)"
 
-# ---- the figure: one panel per point, rows by phi, columns by rate (highest first)
-twins=$(awk -F'\t' 'NR > 1 { k = ($2 + 0) SUBSEP ($3 + 0); if (k in id) { print id[k] " and " $1; exit } id[k] = $1 }' "$OUT")
-if [ -n "$twins" ]; then
-    say "$twins share a phi and a rate: no figure (one panel each; choose the points with --only)"
-    exit 0
-fi
+# ---- the figure: one panel per point, a row per ladder (the id without its rate: phi,
+# then N, seed, dt, model), ordered by phi; a column per rate, highest first
 if ! command -v gnuplot > /dev/null 2>&1; then
     say "gnuplot not found: no figure (apt-get install gnuplot-nox)"
     exit 0
@@ -132,8 +128,15 @@ GP=$FD/$NAME.gp
 YR=$(tail -n +2 "$OUT" | cut -f 1 | while read -r id; do
     awk -F'\t' 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "sxy") c = i; next } c && $c > 0 { print $c }' "$DIR/points/$id/series.tsv"
 done | awk 'NR == 1 || $1 < lo { lo = $1 } NR == 1 || $1 > hi { hi = $1 } END { if (NR) printf "%.3g:%.3g", lo / 1.5, hi * 1.5 }')
-nphi=$(tail -n +2 "$OUT" | cut -f 2 | sort -u -g | wc -l)
+# row key, phi, rate, id: one line per point
+tail -n +2 "$OUT" | awk -F'\t' -v OFS='\t' '{ k = $1; sub(/_rate[^_]*/, "", k); print k, $2, $3, $1 }' |
+    sort -t $'\t' -k2,2g -k1,1 > "$FD/$NAME.rows"
+ROWS=$(cut -f 1,2 "$FD/$NAME.rows" | uniq)
+nphi=$(printf '%s\n' "$ROWS" | wc -l)
 nrate=$(tail -n +2 "$OUT" | cut -f 3 | sort -u -g | wc -l)
+# several rows at one phi (seeds, models, sizes): each panel's title names its ladder
+LABELS=0
+[ "$nphi" = "$(cut -f 2 "$FD/$NAME.rows" | sort -u -g | wc -l)" ] || LABELS=1
 {
     echo "# switching.sh $DIR --low $LOW --high $HIGH: gnuplot $GP"
     if gnuplot -e 'set terminal' 2>&1 | grep -q pngcairo; then
@@ -148,24 +151,31 @@ nrate=$(tail -n +2 "$OUT" | cut -f 3 | sort -u -g | wc -l)
     [ -z "$YR" ] || echo "set yrange [$YR]"
     echo "set arrow 1 from graph 0, first $LOW to graph 1, first $LOW nohead dt 2 lc rgb '#2ca02c'"
     echo "set arrow 2 from graph 0, first $HIGH to graph 1, first $HIGH nohead dt 2 lc rgb '#d62728'"
-    for phi in $(tail -n +2 "$OUT" | cut -f 2 | sort -u -g); do
+    while IFS=$'\t' read -r key phi; do
+        # the ladder's name after its phi (n2500_seed4_dt0.19 -> "n2500 seed4 dt0.19")
+        label=
+        if [ $LABELS = 1 ] && [[ $key == *_* ]]; then
+            label=${key#*_}
+            label=" (${label//_/ })"
+        fi
         for rate in $(tail -n +2 "$OUT" | cut -f 3 | sort -u -g -r); do
-            row=$(awk -F'\t' -v p="$phi" -v r="$rate" 'NR > 1 && $2 + 0 == p + 0 && $3 + 0 == r + 0 { print; exit }' "$OUT")
-            if [ -z "$row" ]; then
+            pid=$(awk -F'\t' -v k="$key" -v r="$rate" '$1 == k && $3 + 0 == r + 0 { print $4; exit }' "$FD/$NAME.rows")
+            if [ -z "$pid" ]; then
                 echo "set multiplot next"
                 continue
             fi
+            row=$(awk -F'\t' -v id="$pid" 'NR > 1 && $1 == id { print; exit }' "$OUT")
             IFS=$'\t' read -r id _ _ _ _ _ _ sw _ _ _ _ fs _ <<< "$row"
             col=$(head -n 1 "$DIR/points/$id/series.tsv" | tr '\t' '\n' | grep -nx sxy | cut -d: -f1)
             xcol=$(head -n 1 "$DIR/points/$id/series.tsv" | tr '\t' '\n' | grep -nx strain | cut -d: -f1)
             if [[ $fs =~ ^$NUM$ ]]; then
-                echo "set title sprintf('{/Symbol f} = $phi, {/Symbol g}dot = $rate: $sw switches, solid %.0f%%', 100 * $fs)"
+                echo "set title sprintf('{/Symbol f} = $phi$label, {/Symbol g}dot = $rate: $sw switches, solid %.0f%%', 100 * $fs)"
             else
-                echo "set title '{/Symbol f} = $phi, {/Symbol g}dot = $rate: $sw switches'"
+                echo "set title '{/Symbol f} = $phi$label, {/Symbol g}dot = $rate: $sw switches'"
             fi
             echo "plot '$DIR/points/$id/series.tsv' skip 1 using $xcol:$col with lines lc rgb '#1f77b4' notitle"
         done
-    done
+    done <<< "$ROWS"
     echo "unset multiplot"
 } > "$GP"
 if ! gnuplot "$GP"; then
