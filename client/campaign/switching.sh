@@ -137,12 +137,13 @@ nrate=$(tail -n +2 "$OUT" | cut -f 3 | sort -u -g | wc -l)
 # several rows at one phi (seeds, models, sizes): each panel's title names its ladder
 LABELS=0
 [ "$nphi" = "$(cut -f 2 "$FD/$NAME.rows" | sort -u -g | wc -l)" ] || LABELS=1
+PANEL_W=$((LABELS ? 620 : 420)) # pixels: a title that names its ladder is longer
 {
     echo "# switching.sh $DIR --low $LOW --high $HIGH: gnuplot $GP"
     if gnuplot -e 'set terminal' 2>&1 | grep -q pngcairo; then
-        echo "set terminal pngcairo size $((420 * nrate)),$((300 * nphi + 60)) font 'sans,10'"
+        echo "set terminal pngcairo size $((PANEL_W * nrate)),$((300 * nphi + 60)) font 'sans,10'"
     else
-        echo "set terminal png size $((420 * nrate)),$((300 * nphi + 60))"
+        echo "set terminal png size $((PANEL_W * nrate)),$((300 * nphi + 60))"
     fi
     echo "set output '$FIGDIR/.$NAME.png.tmp'"
     echo "set datafile separator tab"
