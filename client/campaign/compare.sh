@@ -103,8 +103,9 @@ trap 'rm -rf "$work"' EXIT
 # side phikey ratekey phi nominal_rate n rate sigma sigma_err p p_err mu_eff mu_eff_err id
 for side in A B; do
     if [ $side = A ]; then d=$A re=$ONLY_A; else d=$B re=$ONLY_B; fi
-    awk -F'\t' -v OFS='\t' -v side=$side -v phis="$PHIS" -v nsel="$NSEL" -v re="$re" "$CAMPAIGN_AWK"'
-    BEGIN { np = split(phis, P, ","); for (i = 1; i <= np; i++) want[key(P[i])] = 1 }
+    # the regex through the environment: awk -v would take its backslashes as escapes
+    RE=$re awk -F'\t' -v OFS='\t' -v side=$side -v phis="$PHIS" -v nsel="$NSEL" "$CAMPAIGN_AWK"'
+    BEGIN { re = ENVIRON["RE"]; np = split(phis, P, ","); for (i = 1; i <= np; i++) want[key(P[i])] = 1 }
     NR == 1 {
         for (i = 1; i <= NF; i++) h[$i] = i
         nc = split("id phi rate n sigma sigma_err p p_err mu_eff mu_eff_err", C, " ")

@@ -69,7 +69,8 @@ if [ -n "$ONLY" ]; then
     require_ere --only "$ONLY"
     work=$(mktemp -d "${TMPDIR:-/tmp}/figures.XXXXXX")
     trap 'rm -rf "$work"' EXIT
-    awk -F'\t' -v re="$ONLY" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "id") k = i; print; next }
+    # the regex through the environment: awk -v would take its backslashes as escapes
+    RE=$ONLY awk -F'\t' 'BEGIN { re = ENVIRON["RE"] } NR == 1 { for (i = 1; i <= NF; i++) if ($i == "id") k = i; print; next }
         k && $k ~ re' "$RES" > "$work/results.tsv"
     RES=$work/results.tsv
     [ "$(wc -l < "$RES")" -gt 1 ] || die "--only: no finished point of $DIR/results.tsv has an id matching '$ONLY'"

@@ -37,7 +37,9 @@ done
 [ -z "$ONLY" ] || require_ere --only "$ONLY"
 [ -f "$DIR/results.tsv" ] || die "$DIR/results.tsv is missing: run $CAMPAIGN_LIB_DIR/collect.sh $DIR first"
 
-rows=$(awk -F'\t' -v re="$ONLY" "$CAMPAIGN_AWK"'
+# the regex through the environment: awk -v would take its backslashes as escapes
+rows=$(RE=$ONLY awk -F'\t' "$CAMPAIGN_AWK"'
+    BEGIN { re = ENVIRON["RE"] }
     function g3(v) { return isnum(v) ? sprintf("%.3g", v) : "-" }
     function f3(v) { return isnum(v) ? sprintf("%.3f", v) : "-" }
     function pm(a, e, fmt) { return (fmt == "g") ? g3(a) " +- " g3(e) : f3(a) " +- " f3(e) }
