@@ -190,7 +190,7 @@ set output '$FIGDIR/$PREFIX-fig1-flow.png'
 $STYLE
 set multiplot layout 1,2 title "Fig. 1  flow curves  ($PREFIX campaign, N = $NLIST)"
 $LOGX; $LOGY
-set key top left title '{/Symbol f}'
+set key bottom right title '{/Symbol f}'   # the low rates' stresses fill the top left
 set xlabel 'shear rate {/Symbol g}dot'
 set ylabel 'shear stress {/Symbol s}'
 plot $(grouplot FILES 1:2:3 'yerrorlines pt 7 ps 0.9')
