@@ -107,12 +107,7 @@ for side in A B; do
     RE=$re awk -F'\t' -v OFS='\t' -v side=$side -v phis="$PHIS" -v nsel="$NSEL" "$CAMPAIGN_AWK"'
     BEGIN { re = ENVIRON["RE"]; np = split(phis, P, ","); for (i = 1; i <= np; i++) want[key(P[i])] = 1 }
     NR == 1 {
-        for (i = 1; i <= NF; i++) h[$i] = i
-        nc = split("id phi rate n sigma sigma_err p p_err mu_eff mu_eff_err", C, " ")
-        for (i = 1; i <= nc; i++) if (!(C[i] in h)) {
-            printf "compare.sh: %s has no column %s (rerun collect.sh on it)\n", FILENAME, C[i] > "/dev/stderr"
-            bad = 1; exit 1
-        }
+        if (!header("id phi rate n sigma sigma_err p p_err mu_eff mu_eff_err", "compare.sh")) { bad = 1; exit 1 }
         next
     }
     {

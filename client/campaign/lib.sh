@@ -40,6 +40,8 @@ fi
 #   nominal_rate(id, r)    the rate in a point's id (phi0.80_rate1e-3_n1000_seed1), or the
 #                          measured mean rate r to 3 digits where the id has none or the two
 #                          differ by more than a factor 2; "nan" without either
+#   header(cols, who)      on a results.tsv header line: h[name] = its column; 0 (and
+#                          "WHO: FILE has no column C" on stderr) when one of cols is missing
 CAMPAIGN_AWK='
 function isnum(v) { return v ~ /^[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?$/ }
 function key(v) { return sprintf("%.6g", v + 0) }
@@ -49,6 +51,16 @@ function nominal_rate(id, rate,    nom) {
     if (!isnum(nom) || nom + 0 <= 0 || (isnum(rate) && (rate / nom > 2 || rate / nom < 0.5)))
         nom = isnum(rate) ? sprintf("%.3g", rate) : "nan"
     return nom
+}
+function header(cols, who,    i, nc, C) {
+    split("", h)
+    for (i = 1; i <= NF; i++) h[$i] = i
+    nc = split(cols, C, " ")
+    for (i = 1; i <= nc; i++) if (!(C[i] in h)) {
+        printf "%s: %s has no column %s (rerun collect.sh on it)\n", who, FILENAME, C[i] > "/dev/stderr"
+        return 0
+    }
+    return 1
 }
 '
 

@@ -81,13 +81,7 @@ function norm(s, without,    w, nw, i, j, t, out) {
     return out == "" ? "-" : out
 }
 FNR == 1 {
-    delete h
-    for (i = 1; i <= NF; i++) h[$i] = i
-    nc = split("id phi rate n seed params sigma sigma_err p p_err mu_eff mu_eff_err", C, " ")
-    for (i = 1; i <= nc; i++) if (!(C[i] in h)) {
-        printf "seed-check.sh: %s has no column %s (rerun collect.sh on it)\n", FILENAME, C[i] > "/dev/stderr"
-        bad = 1; exit 1
-    }
+    if (!header("id phi rate n seed params sigma sigma_err p p_err mu_eff mu_eff_err", "seed-check.sh")) { bad = 1; exit 1 }
     next
 }
 {

@@ -44,12 +44,7 @@ rows=$(RE=$ONLY awk -F'\t' "$CAMPAIGN_AWK"'
     function f3(v) { return isnum(v) ? sprintf("%.3f", v) : "-" }
     function pm(a, e, fmt) { return (fmt == "g") ? g3(a) " +- " g3(e) : f3(a) " +- " f3(e) }
     NR == 1 {
-        for (i = 1; i <= NF; i++) h[$i] = i
-        nc = split("id phi rate n sigma sigma_err eta eta_err mu_eff mu_eff_err bimodal xi_int", C, " ")
-        for (i = 1; i <= nc; i++) if (!(C[i] in h)) {
-            printf "table.sh: %s has no column %s (rerun collect.sh on it)\n", FILENAME, C[i] > "/dev/stderr"
-            bad = 1; exit 1
-        }
+        if (!header("id phi rate n sigma sigma_err eta eta_err mu_eff mu_eff_err bimodal xi_int", "table.sh")) { bad = 1; exit 1 }
         next
     }
     {
