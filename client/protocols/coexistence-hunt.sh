@@ -163,22 +163,23 @@ if [ "$REPLOT" = 1 ]; then
 fi
 mkdir -p "$OUT"
 
-[ "$REPLOT" = 1 ] || connect
-if [ "$REPLOT" = 1 ]; then
-    :
-elif [ "$HIST" != awk ]; then
-    if ctl_try help get-hist > /dev/null 2>&1; then
-        HIST=daemon
-    elif [ "$HIST" = daemon ]; then
-        die "rheod has no get-hist (use --hist awk)"
-    else
-        HIST="awk"
-        say "rheod has no get-hist: histograms and BC computed here"
+# what the daemon can do (a replot asks no daemon: its files said it, above)
+if [ "$REPLOT" = 0 ]; then
+    connect
+    if [ "$HIST" != awk ]; then
+        if ctl_try help get-hist > /dev/null 2>&1; then
+            HIST=daemon
+        elif [ "$HIST" = daemon ]; then
+            die "rheod has no get-hist (use --hist awk)"
+        else
+            HIST="awk"
+            say "rheod has no get-hist: histograms and BC computed here"
+        fi
     fi
-fi
-if [ "$REPLOT" = 0 ] && [ "$SWITCHES" = 1 ] && ! ctl_try help set-switch > /dev/null 2>&1; then
-    SWITCHES=0
-    say "rheod has no set-switch: no switching statistics"
+    if [ "$SWITCHES" = 1 ] && ! ctl_try help set-switch > /dev/null 2>&1; then
+        SWITCHES=0
+        say "rheod has no set-switch: no switching statistics"
+    fi
 fi
 
 # Moments, Sarle's BC and the histogram of the sxy column of a series file, given twice
